@@ -1,0 +1,173 @@
+"""Command line: ``ductuav rotor|propeller|polar|solve|demo``. Thin I/O at the edge.
+
+Units at this edge: RPM, degrees and m/s, named in the options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from .errors import DuctUAVError
+
+
+def _range(text: str) -> np.ndarray:
+    """'a:b:s' -> a, a+s, ..., b (inclusive)."""
+    try:
+        a, b, s = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP, got {text!r}") from None
+    if s <= 0 or b < a:
+        raise argparse.ArgumentTypeError(f"need STEP > 0 and STOP >= START, got {text!r}")
+    return np.arange(a, b + 0.5 * s, s)
+
+
+def _finite(lo: float, hi: float):
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not math.isfinite(x) or not lo <= x <= hi:
+            raise argparse.ArgumentTypeError(f"{x:g} is outside the allowed range [{lo:g}, {hi:g}]")
+        return x
+    return parse
+
+
+def _json_clean(obj):
+    if isinstance(obj, dict):
+        return {k: _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_json_clean(v) for v in obj]
+    if isinstance(obj, float | np.floating):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def print_json(obj) -> None:
+    print(json.dumps(_json_clean(obj), indent=2))
+
+
+def _rotor_of(args):
+    from .vehicle import load_rotor_file, load_vehicle
+    if args.rotor:
+        return load_rotor_file(args.rotor)
+    return load_vehicle(args.vehicle).rotor
+
+
+def cmd_rotor(args) -> int:
+    from .rotor.propeller import propeller_point
+    rotor = _rotor_of(args)
+    pt = propeller_point(rotor, args.rpm, args.speed, blades=args.blades,
+                         tip_loss=args.tip_loss, tip_gap=args.tip_gap, swirl=not args.no_swirl)
+    if args.json:
+        print_json(pt.to_json())
+    else:
+        for k, v in pt.to_json().items():
+            print(f"{k:>14s}  {v}")
+    return 0
+
+
+def cmd_propeller(args) -> int:
+    from .rotor.propeller import propeller_sweep
+    rotor = _rotor_of(args)
+    pts = propeller_sweep(rotor, args.rpm, args.j, blades=args.blades, tip_loss=args.tip_loss,
+                          tip_gap=args.tip_gap)
+    if args.json:
+        print_json([p.to_json() for p in pts])
+        return 0
+    print(f"{'J':>6s} {'CT':>8s} {'CP':>8s} {'eta':>6s} {'thrust_N':>9s} {'power_W':>8s}")
+    for p in pts:
+        print(f"{p.J:6.3f} {p.CT:8.4f} {p.CP:8.4f} {p.eta:6.3f} {p.thrust:9.3f} {p.power:8.2f}")
+    return 0
+
+
+def cmd_polar(args) -> int:
+    from .airfoil.neuralfoil_gen import polar_cli
+    polar_cli(args.airfoil, args.out, args.reynolds, args.n_crit, args.model_size)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from .rotor.bet import BladeDisk
+    from .rotor.disk import disk_grid
+    from .rotor.propeller import bet_with_bemt_inflow, propeller_sweep
+    from .vehicle import load_vehicle
+    v = load_vehicle(args.vehicle)
+    r = v.rotor
+    disk = BladeDisk.build(r, disk_grid(r.hub_radius, r.radius))
+    om = 6000 * np.pi / 30
+    _, t0 = bet_with_bemt_inflow(disk, om, tip_loss=False)
+    _, t1 = bet_with_bemt_inflow(disk, om, tip_loss=True)
+    print(f"vehicle: {v.name} ({v.source})")
+    print("Thesis Table 5-1 procedure, 6000 RPM hover, rotor thrust per fan:")
+    print(f"  BET without tip loss {t0.thrust:6.3f} N   (thesis 5.46 N; estimate 4.47-5.5 N)")
+    print(f"  BET with tip loss    {t1.thrust:6.3f} N   (thesis 5.04 N)")
+    print("Isolated propeller at 6000 RPM:")
+    print(f"{'J':>6s} {'CT':>8s} {'CP':>8s} {'eta':>6s}")
+    for p in propeller_sweep(r, 6000, np.arange(0.0, 0.81, 0.2)):
+        print(f"{p.J:6.2f} {p.CT:8.4f} {p.CP:8.4f} {p.eta:6.3f}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ductuav", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def rotor_opts(sp):
+        sp.add_argument("--rpm", type=_finite(1.0, 1e5), default=6000.0)
+        sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+        sp.add_argument("--rotor", help="TOML file with a [rotor] table (vehicle schema)")
+        sp.add_argument("--blades", type=int, choices=range(1, 13), metavar="N")
+        sp.add_argument("--tip-loss", action=argparse.BooleanOptionalAction, default=True)
+        sp.add_argument("--tip-gap", type=_finite(0.0, 1.0),
+                        help="tip clearance / R: blends the tip loss for a ducted rotor")
+        sp.add_argument("--json", action="store_true")
+
+    sp = sub.add_parser("rotor", help="isolated rotor by BEMT (hover or axial climb)")
+    rotor_opts(sp)
+    sp.add_argument("--speed", type=_finite(0.0, 200.0), default=0.0, help="axial speed [m/s]")
+    sp.add_argument("--no-swirl", action="store_true")
+    sp.set_defaults(func=cmd_rotor)
+
+    sp = sub.add_parser("propeller", help="CT, CP, eta vs advance ratio J")
+    rotor_opts(sp)
+    sp.add_argument("--j", type=_range, default=_range("0:1.0:0.1"), help="START:STOP:STEP")
+    sp.set_defaults(func=cmd_propeller)
+
+    sp = sub.add_parser("polar", help="generate a polar CSV with NeuralFoil (extra 'polars')")
+    sp.add_argument("--airfoil", required=True, help="e.g. goe527, naca4412")
+    sp.add_argument("--out", required=True)
+    sp.add_argument("--reynolds", type=_finite(1e3, 1e8), default=7e4)
+    sp.add_argument("--n-crit", type=_finite(1.0, 15.0), default=9.0)
+    sp.add_argument("--model-size", default="xxlarge")
+    sp.set_defaults(func=cmd_polar)
+
+    sp = sub.add_parser("demo", help="the main job on the shipped data")
+    sp.add_argument("--vehicle")
+    sp.set_defaults(func=cmd_demo)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except DuctUAVError as exc:
+        print(f"ductuav: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ductuav: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
