@@ -114,8 +114,8 @@ class Section:
         if bad.any():
             i = int(np.argmax(bad))
             lb = "(" if lo_open else "["
-            raise self.error(name, f"[{i}] = {a[i]:g} is outside the allowed range "
-                                   f"{lb}{lo:g}, {hi:g}]")
+            raise ConfigError(f"{self.source}: '{self.key(name)}[{i}]' = {a[i]:g} is outside "
+                              f"the allowed range {lb}{lo:g}, {hi:g}]")
         return a
 
     def done(self) -> None:

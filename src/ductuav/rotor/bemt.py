@@ -102,7 +102,7 @@ def solve_bemt(rotor, grid: DiskGrid, omega: float, V: float = 0.0, *, rho: floa
 
     # bracket: first sign change (- to +) on a scan of (0, pi/2]
     scan = np.geomspace(1e-4, 0.5 * np.pi, _N_SCAN)
-    Rs = np.stack([residual(np.full_like(r, p)) for p in scan])
+    Rs = residual(np.repeat(scan[:, None], r.size, axis=1))
     up = (Rs[:-1] < 0) & (Rs[1:] >= 0)
     has = up.any(axis=0)
     first = np.argmax(up, axis=0)

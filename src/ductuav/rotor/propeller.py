@@ -85,7 +85,7 @@ def propeller_point(rotor, rpm: float, V: float = 0.0, *, blades: int | None = N
     CT = bemt.thrust / (rho * n**2 * D**4)
     CP = bemt.power / (rho * n**3 * D**5)
     J = V / (n * D)
-    eta = J * CT / CP if V > 0 and CP > 0 else float("nan")
+    eta = J * CT / CP if V > 0 and CP > 0 and CT > 0 else float("nan")
     FM = (max(bemt.thrust, 0.0) ** 1.5 / (np.sqrt(2 * rho * rotor.area) * bemt.power)
           if V == 0 and bemt.power > 0 else float("nan"))
     return PropellerPoint(float(rpm), float(V), bemt.thrust, bemt.torque, bemt.power, J, CT,
