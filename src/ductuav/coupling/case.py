@@ -1,0 +1,239 @@
+"""One coupled BET / momentum-source case (thesis ch. 4.2-4.3, Figs. 4-1 and 4-4).
+
+Loop: flow steps -> sample the inflow on the BET disk grid just above each rotor -> BET
+element forces -> relax (factor 0.5 from the second update, as the thesis) -> spread over the
+rotor sweep volume as body forces on the fluid -> flow steps again. The thesis's residual
+(eq. 4.16) is the RMS change of the sampled inflow speed between updates, normalised by the
+current speed, per fan.
+
+Convergence: after a minimum run (flow-through times, updates), either thrust, lift, drag
+and pitching moment change less than ``tol`` peak-to-peak over the last ``window`` updates
+(forces relative to the total thrust, the moment relative to thrust x fan spacing), or, for
+unsteady edgewise wakes, the means of the last two windows agree within ``tol``. Reported
+loads are averages over the last window.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError, ConvergenceError
+from ..flow.geometry import Geometry
+from ..flow.grid import freestream_b, grid_around
+from ..flow.solver import FlowSolver
+from ..rotor.bet import BladeDisk, element_forces_h, solve_bet
+from ..rotor.disk import disk_grid, element_positions_h, hub_to_body
+from ..rotor.propeller import bet_with_bemt_inflow
+from .result import CaseResult, lift_drag
+from .transfer import DiskTransfer
+
+GRIDS = {"test": 0.030, "coarse": 0.022, "medium": 0.016, "fine": 0.012}
+
+
+@dataclass(frozen=True)
+class CaseSettings:
+    """Numerical settings of one coupled case (stored with every table)."""
+
+    h: float = GRIDS["coarse"]          # grid spacing [m]
+    update_interval: int = 10           # flow steps between BET updates
+    relaxation: float = 0.5             # force relaxation (thesis ch. 4.2)
+    max_updates: int = 200
+    min_updates: int = 20
+    window: int = 20                    # updates in the convergence window
+    tol: float = 0.01                   # 1 % peak-to-peak / window-mean change
+    flow_throughs: float = 2.0          # minimum run, domain flow-through times (cold start)
+    nr: int = 16
+    npsi: int = 128
+    rotor_model: str = "bet"            # "bet" or "uniform" (thesis ch. 3 baseline)
+    uniform_thrust: float = 5.39        # [N] per fan for rotor_model = "uniform"
+    tip_loss: bool = False              # the thesis's coupled runs had none (sec. 5.1)
+    geometry: str = "fuselage"          # "fuselage", "ducts" or "none"
+
+    def __post_init__(self):
+        if not 0.003 <= self.h <= 0.1:
+            raise ConfigError(f"CaseSettings.h = {self.h} m is outside [0.003, 0.1]")
+        if not 0 < self.relaxation <= 1:
+            raise ConfigError(f"CaseSettings.relaxation = {self.relaxation} outside (0, 1]")
+        if self.rotor_model not in ("bet", "uniform"):
+            raise ConfigError(f"CaseSettings.rotor_model = {self.rotor_model!r}: 'bet' or "
+                              "'uniform'")
+        if self.update_interval < 1 or self.window < 2 or self.max_updates < self.min_updates:
+            raise ConfigError("CaseSettings: need update_interval >= 1, window >= 2, "
+                              "max_updates >= min_updates")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def for_grid(cls, name: str, **kw) -> CaseSettings:
+        if name not in GRIDS:
+            raise ConfigError(f"grid {name!r} is not one of {', '.join(GRIDS)}")
+        return cls(h=GRIDS[name], **kw)
+
+
+def rmsd(speed_new: np.ndarray, speed_old: np.ndarray) -> np.ndarray:
+    """Thesis eq. 4.16 per fan: sqrt(mean(((|V|_k - |V|_k-1) / |V|_k)^2)) over the disk."""
+    rel = (speed_new - speed_old) / np.maximum(speed_new, 1e-9)
+    return np.sqrt(np.mean(rel**2, axis=(-2, -1)))
+
+
+def _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle):
+    rmax = 1.5 * vehicle.motor.rpm_max
+    for name, x in (("rpm_front", rpm_front), ("rpm_aft", rpm_aft)):
+        if not np.isfinite(x) or not 100.0 <= x <= rmax:
+            raise ConfigError(f"{name} = {x} is outside the allowed range [100, {rmax:g}] RPM")
+    if not np.isfinite(speed) or not 0.0 <= speed <= 60.0:
+        raise ConfigError(f"speed = {speed} m/s is outside the allowed range [0, 60]")
+    if not np.isfinite(aoa) or abs(aoa) > 0.5 * np.pi + 1e-12:
+        raise ConfigError(f"aoa = {np.degrees(aoa)} deg is outside the allowed range [-90, 90]")
+
+
+def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: float,
+               settings: CaseSettings | None = None, warm_state: dict | None = None,
+               progress=None) -> tuple[CaseResult, dict]:
+    """Run one coupled case; returns the result and the flow state (for warm starts).
+
+    rpm_front/rpm_aft [RPM] are for ``vehicle.fans[0]`` and ``vehicle.fans[-1]``; speed [m/s];
+    aoa [rad] nose-up positive. ``progress(update, residual)`` is called after every update.
+    """
+    s = settings or CaseSettings()
+    _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle)
+    t0 = time.perf_counter()
+    rotor, fans = vehicle.rotor, vehicle.fans
+    nfan = len(fans)
+    rpm = np.array([rpm_front] + [rpm_aft] * (nfan - 1), dtype=float)
+    omega = rpm * np.pi / 30.0
+    spins = np.array([f.spin for f in fans], dtype=float)
+    tilts = np.array([f.tilt for f in fans])
+    R_hb = np.stack([hub_to_body(t) for t in tilts])
+    centers = np.stack([f.position for f in fans])
+
+    grid = grid_around(vehicle, s.h)
+    geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
+    V_inf_b = freestream_b(speed, aoa)
+    solver = FlowSolver(grid, geom, V_inf_b)
+    if warm_state is not None:
+        solver.set_state(warm_state)
+    dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)
+    disk = BladeDisk.build(rotor, dgrid)
+    transfer = DiskTransfer(grid, centers, R_hb, spins, dgrid.r_edges, s.npsi, chi=solver.chi)
+    tip_gap = vehicle.duct.inner_radius / rotor.radius - 1.0
+
+    def bet_of(u_b):
+        u_h = np.einsum("fji,fnpj->fnpi", R_hb, u_b)    # R_hb^T u_b
+        return solve_bet(disk, omega, spins, u_h, tilt=tilts, tip_loss=s.tip_loss,
+                         tip_gap=tip_gap if s.tip_loss else None)
+
+    def to_body(F_h):
+        return np.einsum("fij,fnpj->fnpi", R_hb, F_h)
+
+    p_b = to_body(np.stack([element_positions_h(dgrid, int(sp)) for sp in spins]))
+
+    # initial rotor loads: BEMT hover inflow (axisymmetric) or the uniform disk
+    if s.rotor_model == "uniform":
+        area = dgrid.area()
+        F_h = np.zeros((nfan,) + dgrid.shape + (3,))
+        F_h[..., 2] = -s.uniform_thrust * area / area.sum()
+    else:
+        F_h = np.stack([element_forces_h(bet_with_bemt_inflow(disk, om, spin=int(sp),
+                                                               tip_loss=False)[1], disk, sp)
+                        for om, sp in zip(omega, spins, strict=True)])
+    F_b = to_body(F_h)
+
+    hist = {k: [] for k in ("thrust", "lift", "drag", "pitch_moment", "residual", "time",
+                            "part_lift")}
+    snaps = []   # per-update records for the window average
+    speed_old = None
+    # minimum run: flow-through time at the larger of V and the momentum-theory wake speed
+    T0 = max(float(-np.einsum("fi,fnpi->f", R_hb[:, :, 2], F_b).sum()) / nfan, 0.1)
+    v_wake = 2.0 * np.sqrt(T0 / (2.0 * 1.225 * rotor.area))
+    min_time = (s.flow_throughs * (0.5 if warm_state else 1.0)
+                * solver.flow_through_time(speed=max(speed, v_wake)))
+    t_start = solver.t
+    converged = False
+    n_upd = 0
+    for n_upd in range(1, s.max_updates + 1):
+        solver.set_force(*transfer.spread(-F_b))
+        solver.reset_loads()
+        solver.advance(s.update_interval)
+        u_b = transfer.sample(solver)
+        bet = bet_of(u_b)
+        speed_now = np.linalg.norm(u_b, axis=-1)
+        res = rmsd(speed_now, speed_old) if speed_old is not None else np.full(nfan, np.nan)
+        speed_old = speed_now
+        if s.rotor_model == "bet":
+            F_new = to_body(element_forces_h(bet, disk, spins))
+            F_b = F_b + s.relaxation * (F_new - F_b)
+        loads = solver.part_loads()
+        pf = np.array([loads[n].force for n in solver.part_names])
+        pm = np.array([loads[n].moment for n in solver.part_names])
+        rec = _record(F_b, p_b, bet, pf, pm, centers, aoa, spins, R_hb, u_b)
+        snaps.append(rec)
+        hist["thrust"].append(rec["thrust"])
+        hist["lift"].append(rec["lift"])
+        hist["drag"].append(rec["drag"])
+        hist["pitch_moment"].append(rec["pitch_moment"])
+        hist["residual"].append(res)
+        hist["time"].append(solver.t)
+        hist["part_lift"].append([lift_drag(f, aoa)[0] for f in pf])
+        if progress is not None:
+            progress(n_upd, res)
+        if not np.all(np.isfinite(rec["force_b"])):
+            raise ConvergenceError(f"coupled case diverged at update {n_upd} (NaN loads)")
+        if n_upd >= max(s.min_updates, 2 * s.window) and solver.t - t_start >= min_time:
+            if _settled(hist, s.window, s.tol, vehicle):
+                converged = True
+                break
+    window = snaps[-s.window:]
+    avg = {k: np.mean([w[k] for w in window], axis=0) for k in window[0]}
+    result = CaseResult(
+        rpm=rpm, speed=float(speed), aoa=float(aoa),
+        fan_names=tuple(f.name for f in fans), part_names=tuple(solver.part_names),
+        fan_force_b=avg["fan_force_b"], fan_moment_b=avg["fan_moment_b"],
+        thrust=avg["thrust"], torque=avg["torque"], power=avg["torque"] * omega,
+        inflow_b=avg["inflow_b"], inflow_speed=avg["inflow_speed"],
+        blade_alpha=avg["alpha"], blade_phi=avg["phi"], blade_dT=avg["dT"],
+        part_force_b=avg["part_force_b"], part_moment_b=avg["part_moment_b"],
+        lift=float(avg["lift"]), drag=float(avg["drag"]),
+        pitch_moment=float(avg["pitch_moment"]), force_b=avg["force_b"],
+        moment_b=avg["moment_b"], converged=converged,
+        residual=np.asarray(hist["residual"][-1], dtype=float), n_updates=n_upd,
+        n_steps=solver.nstep, wall_s=time.perf_counter() - t0,
+        history={k: np.asarray(v, dtype=float) for k, v in hist.items()},
+        slices=solver.mid_plane_slices(),
+    )
+    return result, solver.state()
+
+
+def _record(F_b, p_b, bet, pf, pm, centers, aoa, spins, R_hb, u_b) -> dict:
+    """Loads of one update. Fan loads are those of the applied (relaxed) element forces F_b
+    at element positions p_b (hub-relative, body axes); at convergence they equal the BET's."""
+    fan_force = F_b.sum((1, 2))
+    fan_moment = np.cross(p_b, F_b).sum((1, 2))
+    force_b = fan_force.sum(0) + pf.sum(0)
+    moment_b = (np.cross(centers, fan_force) + fan_moment).sum(0) + pm.sum(0)
+    lift, drag = lift_drag(force_b, aoa)
+    return {"fan_force_b": fan_force, "fan_moment_b": fan_moment,
+            "thrust": -np.einsum("fi,fi->f", R_hb[:, :, 2], fan_force),
+            "torque": -spins * np.einsum("fi,fi->f", R_hb[:, :, 2], fan_moment),
+            "inflow_b": u_b, "inflow_speed": np.linalg.norm(u_b, axis=-1),
+            "alpha": bet.alpha, "phi": bet.phi, "dT": bet.dT,
+            "part_force_b": pf, "part_moment_b": pm, "lift": lift, "drag": drag,
+            "pitch_moment": moment_b[1], "force_b": force_b, "moment_b": moment_b}
+
+
+def _settled(hist, window: int, tol: float, vehicle) -> bool:
+    T = np.asarray(hist["thrust"]).sum(axis=1)
+    scale_f = max(abs(np.mean(T[-window:])), 1e-6)
+    span = max(np.ptp([f.position[0] for f in vehicle.fans]), vehicle.rotor.radius)
+    series = [(T, scale_f), (np.asarray(hist["lift"]), scale_f),
+              (np.asarray(hist["drag"]), scale_f),
+              (np.asarray(hist["pitch_moment"]), scale_f * span)]
+    steady = all(np.ptp(x[-window:]) <= tol * sc for x, sc in series)
+    means_agree = all(abs(np.mean(x[-window:]) - np.mean(x[-2 * window:-window])) <= tol * sc
+                      for x, sc in series)
+    return steady or means_agree

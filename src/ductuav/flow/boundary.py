@@ -1,0 +1,135 @@
+"""Open boundary conditions of the box: ghost velocities, face pressures, ghost viscosity.
+
+Every face of the box is open. A face is an *inflow face* when the freestream enters through
+it, V_inf . n < 0 (n the outward normal); all other faces (and every face in hover) are
+*outflow faces*.
+
+Velocity (ghost layers, used by the advection/diffusion stencils):
+
+* inflow face: every component's ghost = the freestream value (Dirichlet),
+* outflow face: zero gradient (ghost = the nearest interior value; for the normal component
+  the value on the boundary face itself).
+
+The normal velocity ON a boundary face is not fixed: the pressure projection sets it, with
+the face pressure p_b below as a Dirichlet value (ghost p = 2 p_b - p_inside; the correction
+phi is 0 on the face, so the FFT solve is homogeneous). Face pressure [Pa, gauge to p_inf]:
+
+* inflow face: freestream total pressure,           p_b = rho/2 (|V_inf|^2 - |u_b|^2)
+* outflow face, u_b . n >= 0 (outflow):              p_b = 0
+* outflow face, u_b . n <  0 (backflow):             p_b = -rho/2 |u_b - V_t|^2
+
+V_t is the freestream's component tangential to the face; in hover (V_inf = 0) the backflow
+value is the ambient total pressure -rho/2 |u_b|^2, so entrainment is drawn in without
+resistance and the wake is not pushed back. Relative to V_t, a face that the freestream
+grazes (side faces in edgewise flight) sees no artificial suction from the tangential flow.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .grid import NG
+
+
+def _sl(axis, idx, ndim=3):
+    s = [slice(None)] * ndim
+    s[axis] = idx
+    return tuple(s)
+
+
+class OpenBoundary:
+    """Open-box boundary conditions for freestream ``V_inf_b`` (3,) [m/s] and density ``rho``."""
+
+    def __init__(self, grid, V_inf_b, rho):
+        self.grid = grid
+        self.V = np.asarray(V_inf_b, dtype=float).copy()
+        self.rho = float(rho)
+        self.p0 = 0.5 * self.rho * float(self.V @ self.V)
+        tol = 1e-12 * max(1.0, float(np.abs(self.V).max()))
+        # inflow[a][side]: side 0 = low face (n = -e_a), 1 = high face (n = +e_a)
+        self.inflow = [[bool(-self.V[a] < -tol), bool(self.V[a] < -tol)] for a in range(3)]
+        self.p_face = [[None, None] for _ in range(3)]
+
+    # ------------------------------------------------------------------ velocity ghosts
+    def fill_velocity(self, u, v, w):
+        """Fill the ghost layers of the padded u, v, w (axis by axis: edges and corners too)."""
+        g = NG
+        n = self.grid.shape
+        for a in range(3):
+            for c, arr in enumerate((u, v, w)):
+                na = n[a]
+                if c == a:  # normal component: boundary faces at g and g + na
+                    lo_b, hi_b = g, g + na
+                else:       # tangential: first/last interior cells
+                    lo_b, hi_b = g, g + na - 1
+                if self.inflow[a][0]:
+                    arr[_sl(a, slice(0, g))] = self.V[c]
+                else:
+                    arr[_sl(a, slice(0, g))] = arr[_sl(a, slice(lo_b, lo_b + 1))]
+                if self.inflow[a][1]:
+                    arr[_sl(a, slice(hi_b + 1, None))] = self.V[c]
+                else:
+                    arr[_sl(a, slice(hi_b + 1, None))] = arr[_sl(a, slice(hi_b, hi_b + 1))]
+
+    def fill_scalar(self, q):
+        """Zero-gradient ghosts of a padded cell-centred array (eddy viscosity)."""
+        g = NG
+        for a in range(3):
+            na = self.grid.shape[a]
+            q[_sl(a, slice(0, g))] = q[_sl(a, slice(g, g + 1))]
+            q[_sl(a, slice(g + na, None))] = q[_sl(a, slice(g + na - 1, g + na))]
+
+    # ------------------------------------------------------------------ face pressure
+    def face_velocity(self, a, side, u, v, w):
+        """Velocity (3, n_b, n_c) on boundary face (axis a, side) at the interior face centres."""
+        g = NG
+        nx, ny, nz = self.grid.shape
+        inner = [slice(g, g + nx), slice(g, g + ny), slice(g, g + nz)]
+        na = self.grid.shape[a]
+        out = []
+        for c, arr in enumerate((u, v, w)):
+            if c == a:
+                idx = list(inner)
+                idx[a] = g if side == 0 else g + na
+                out.append(arr[tuple(idx)])
+            else:
+                # average over the staggered direction c and across the face (ghost | inside)
+                i_in = g if side == 0 else g + na - 1
+                i_gh = g - 1 if side == 0 else g + na
+                acc = 0.0
+                for ia in (i_in, i_gh):
+                    for dc in (0, 1):
+                        idx = list(inner)
+                        idx[a] = ia
+                        idx[c] = slice(g + dc, g + dc + self.grid.shape[c])
+                        acc = acc + arr[tuple(idx)]
+                out.append(0.25 * acc)
+        return np.stack(out)
+
+    def update_pressure(self, p, u, v, w):
+        """Compute the face pressures p_b from the current velocity and fill the p ghosts."""
+        g = NG
+        nx, ny, nz = self.grid.shape
+        inner = [slice(g, g + nx), slice(g, g + ny), slice(g, g + nz)]
+        half_rho = 0.5 * self.rho
+        for a in range(3):
+            na = self.grid.shape[a]
+            for side in (0, 1):
+                ub = self.face_velocity(a, side, u, v, w)
+                sgn = -1.0 if side == 0 else 1.0
+                un = sgn * ub[a]
+                if self.inflow[a][side]:
+                    pb = self.p0 - half_rho * (ub[0] ** 2 + ub[1] ** 2 + ub[2] ** 2)
+                else:
+                    rel = ub - self.V[:, None, None]
+                    rel[a] = ub[a]  # the normal part of V is not subtracted
+                    pb = np.where(un < 0.0, -half_rho * (rel[0] ** 2 + rel[1] ** 2 + rel[2] ** 2),
+                                  0.0)
+                self.p_face[a][side] = pb
+                i_in = g if side == 0 else g + na - 1
+                i_gh = g - 1 if side == 0 else g + na
+                idx_in = list(inner)
+                idx_in[a] = i_in
+                idx_gh = list(inner)
+                idx_gh[a] = i_gh
+                p[tuple(idx_gh)] = 2.0 * pb - p[tuple(idx_in)]

@@ -1,0 +1,90 @@
+"""Direct FFT solve of the 7-point pressure Poisson equation on the cell centres.
+
+    (phi_{i+1} - 2 phi_i + phi_{i-1}) / h^2 + (y) + (z) = r_ijk
+
+Boundary type per axis (both faces of the axis the same):
+
+* ``"dirichlet"`` (open boundary, phi = 0 on the face, half a cell outside the last centre;
+  ghost = -phi): DST-II, eigenvalues -4 sin^2(pi (k+1) / 2n) / h^2, k = 0..n-1.
+* ``"neumann"`` (wall or symmetry plane, d phi / dn = 0; ghost = phi): DCT-II, eigenvalues
+  -4 sin^2(pi k / 2n) / h^2; the k = 0 mode of an all-Neumann box is singular and is set to
+  zero (the mean of phi is arbitrary; the right-hand side must then have zero mean).
+
+The eigenvalue sum is precomputed once; a solve is two real transforms and one division.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft as sfft
+
+from ..errors import ConfigError
+
+_TYPES = ("dirichlet", "neumann")
+
+
+class PoissonFFT:
+    """Solver of lap(phi) = r for a fixed grid shape, spacing ``h`` and boundary types."""
+
+    def __init__(self, shape, h, bc=("dirichlet",) * 3, workers: int = 1):
+        if any(b not in _TYPES for b in bc) or len(bc) != 3:
+            raise ConfigError(f"PoissonFFT: bc = {bc!r}; each axis one of {_TYPES}")
+        self.shape = tuple(int(n) for n in shape)
+        self.h = float(h)
+        self.bc = tuple(bc)
+        self.workers = int(workers)
+        lam = np.zeros(self.shape)
+        for a, (n, b) in enumerate(zip(self.shape, self.bc, strict=True)):
+            k = np.arange(n)
+            if b == "dirichlet":
+                ev = -4.0 * np.sin(np.pi * (k + 1) / (2 * n)) ** 2 / self.h ** 2
+            else:
+                ev = -4.0 * np.sin(np.pi * k / (2 * n)) ** 2 / self.h ** 2
+            sh = [1, 1, 1]
+            sh[a] = n
+            lam = lam + ev.reshape(sh)
+        self.singular = bool(lam.flat[0] == 0.0)
+        if self.singular:
+            lam.flat[0] = 1.0
+        self.inv_lam = 1.0 / lam
+        if self.singular:
+            self.inv_lam.flat[0] = 0.0
+
+    def _fwd(self, a):
+        for ax, b in enumerate(self.bc):
+            f = sfft.dst if b == "dirichlet" else sfft.dct
+            a = f(a, type=2, axis=ax, norm="ortho", workers=self.workers,
+                  overwrite_x=True)
+        return a
+
+    def _inv(self, a):
+        for ax, b in enumerate(self.bc):
+            f = sfft.idst if b == "dirichlet" else sfft.idct
+            a = f(a, type=2, axis=ax, norm="ortho", workers=self.workers,
+                  overwrite_x=True)
+        return a
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """phi with lap(phi) = rhs (shape ``self.shape``); ``rhs`` is not modified."""
+        if rhs.shape != self.shape:
+            raise ConfigError(f"PoissonFFT.solve: rhs shape {rhs.shape} != {self.shape}")
+        if all(b == "dirichlet" for b in self.bc):
+            a = sfft.dstn(rhs, type=2, norm="ortho", workers=self.workers)
+            a *= self.inv_lam
+            return sfft.idstn(a, type=2, norm="ortho", workers=self.workers, overwrite_x=True)
+        a = self._fwd(rhs.copy())
+        a *= self.inv_lam
+        return self._inv(a)
+
+    @staticmethod
+    def laplacian(phi: np.ndarray, h: float, bc=("dirichlet",) * 3) -> np.ndarray:
+        """The discrete operator (for tests): ghost -phi (Dirichlet) or +phi (Neumann)."""
+        out = -6.0 * phi
+        for ax, b in enumerate(bc):
+            s = -1.0 if b == "dirichlet" else 1.0
+            lo = np.take(phi, [0], axis=ax) * s
+            hi = np.take(phi, [-1], axis=ax) * s
+            ext = np.concatenate([lo, phi, hi], axis=ax)
+            n = phi.shape[ax]
+            out = out + np.take(ext, range(0, n), axis=ax) + np.take(ext, range(2, n + 2), axis=ax)
+        return out / h ** 2
