@@ -96,6 +96,36 @@ def cmd_polar(args) -> int:
     return 0
 
 
+def cmd_solve(args) -> int:
+    import dataclasses
+
+    from .coupling.case import CaseSettings, solve_case
+    from .vehicle import load_vehicle
+    v = load_vehicle(args.vehicle)
+    if args.polar:
+        from .airfoil import load_polar
+        polar = load_polar(args.polar, aspect_ratio=v.rotor.aspect_ratio)
+        v = dataclasses.replace(v, rotor=dataclasses.replace(v.rotor, polar=polar))
+    settings = CaseSettings.for_grid(args.grid, rotor_model=args.rotor_model,
+                                     max_updates=args.max_updates)
+    rpm_aft = args.rpm if args.rpm_aft is None else args.rpm_aft
+
+    def progress(k, res):
+        print(f"\rupdate {k:4d}  RMSD front/aft "
+              + " ".join(f"{x:8.2e}" for x in res), end="", file=sys.stderr, flush=True)
+
+    res, _ = solve_case(v, args.rpm, rpm_aft, args.speed, np.radians(args.aoa), settings,
+                        progress=progress)
+    print(file=sys.stderr)
+    out = res.summary()
+    if args.json:
+        print_json(out)
+    else:
+        for k, val in out.items():
+            print(f"{k:>22s}  {val:.4g}" if isinstance(val, float) else f"{k:>22s}  {val}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .rotor.bet import BladeDisk
     from .rotor.disk import disk_grid
@@ -150,6 +180,19 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--n-crit", type=_finite(1.0, 15.0), default=9.0)
     sp.add_argument("--model-size", default="xxlarge")
     sp.set_defaults(func=cmd_polar)
+
+    sp = sub.add_parser("solve", help="one coupled BET / momentum-source case")
+    sp.add_argument("--rpm", type=_finite(100.0, 15000.0), default=6000.0)
+    sp.add_argument("--rpm-aft", type=_finite(100.0, 15000.0))
+    sp.add_argument("--speed", type=_finite(0.0, 60.0), default=0.0, help="airspeed [m/s]")
+    sp.add_argument("--aoa", type=_finite(-90.0, 90.0), default=0.0, help="AoA [deg]")
+    sp.add_argument("--polar", help="polar name or CSV path (default: the vehicle's)")
+    sp.add_argument("--grid", choices=("test", "coarse", "medium", "fine"), default="coarse")
+    sp.add_argument("--rotor-model", choices=("bet", "uniform"), default="bet")
+    sp.add_argument("--max-updates", type=int, default=200)
+    sp.add_argument("--vehicle")
+    sp.add_argument("--json", action="store_true")
+    sp.set_defaults(func=cmd_solve)
 
     sp = sub.add_parser("demo", help="the main job on the shipped data")
     sp.add_argument("--vehicle")

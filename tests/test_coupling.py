@@ -1,0 +1,96 @@
+"""Coupled BET / momentum-source loop (thesis ch. 4.2-4.3) on a coarse grid.
+
+These check the mechanics of the coupling (relaxation converges, the answer does not depend on
+the BET update interval, symmetry, bookkeeping); the validation against the thesis's numbers
+runs on finer grids in scripts/validate_coupled.py.
+"""
+
+import numpy as np
+import pytest
+
+from ductuav.coupling.case import CaseSettings, rmsd, solve_case
+from ductuav.coupling.result import lift_drag
+from ductuav.errors import ConfigError
+from ductuav.vehicle import load_vehicle
+
+H = 0.04  # coarse: mechanics only, the 24 mm duct wall is under-resolved
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+@pytest.fixture(scope="module")
+def hover(vehicle):
+    return solve_case(vehicle, 6000, 6000, 0.0, 0.0, CaseSettings(h=H, update_interval=10))
+
+
+def test_rmsd_is_thesis_eq_4_16():
+    old = np.full((2, 4, 8), 5.0)
+    new = old.copy()
+    new[0] *= 1.1
+    r = rmsd(new, old)
+    assert r[0] == pytest.approx(0.1 / 1.1) and r[1] == 0.0
+
+
+def test_hover_coupling_converges_with_relaxation_half(hover):
+    res, state = hover
+    assert res.converged
+    resid = res.history["residual"]
+    assert np.all(np.isnan(resid[0]))            # NaN at the first update, as the thesis
+    assert np.all(resid[-1] < 1e-3)              # RMSD fell by orders of magnitude
+    assert np.nanmax(resid[1:3]) > 10 * np.max(resid[-1])
+    assert set(state) >= {"t", "step"}
+
+
+def test_hover_counter_rotating_fans_are_symmetric(hover):
+    res, _ = hover
+    T = res.thrust
+    assert T[0] == pytest.approx(T[1], rel=0.01)
+    assert res.torque[0] == pytest.approx(res.torque[1], rel=0.01)
+    # counter-rotation cancels the yaw reaction (to the grid asymmetry at this spacing)
+    assert abs(res.moment_b[2]) < 0.1 * abs(res.torque[0])  # one fan alone: 1.0
+    assert 3.5 < T.mean() < 7.0                  # thesis 6000 RPM: 4.5-5.5 N per fan
+
+
+def test_loads_bookkeeping(hover):
+    res, _ = hover
+    total = res.fan_force_b.sum(0) + res.part_force_b.sum(0)
+    np.testing.assert_allclose(total, res.force_b, atol=1e-12)
+    lift, drag = lift_drag(res.force_b, 0.0)
+    assert lift == pytest.approx(-res.force_b[2]) and res.lift == pytest.approx(lift)
+    assert res.power == pytest.approx(res.torque * 6000 * np.pi / 30)
+
+
+def test_result_independent_of_update_interval(vehicle, hover):
+    res10, _ = hover
+    res5, _ = solve_case(vehicle, 6000, 6000, 0.0, 0.0, CaseSettings(h=H, update_interval=5))
+    assert res5.lift == pytest.approx(res10.lift, rel=0.01)
+    assert res5.thrust.sum() == pytest.approx(res10.thrust.sum(), rel=0.01)
+
+
+def test_uniform_disk_applies_its_fixed_thrust(vehicle):
+    res, _ = solve_case(vehicle, 6000, 6000, 0.0, 0.0,
+                        CaseSettings(h=H, rotor_model="uniform", uniform_thrust=5.39,
+                                     max_updates=30, min_updates=20, window=10))
+    np.testing.assert_allclose(res.thrust, 5.39, rtol=1e-9)
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(rpm_front=float("nan")), "rpm_front"),
+    (dict(speed=-1.0), "speed"),
+    (dict(aoa=2.0), "aoa"),
+])
+def test_bad_case_inputs_are_named_errors(vehicle, kw, match):
+    args = dict(rpm_front=6000.0, rpm_aft=6000.0, speed=0.0, aoa=0.0) | kw
+    with pytest.raises(ConfigError, match=match):
+        solve_case(vehicle, args["rpm_front"], args["rpm_aft"], args["speed"], args["aoa"],
+                   CaseSettings(h=H))
+
+
+def test_bad_settings():
+    with pytest.raises(ConfigError, match="relaxation"):
+        CaseSettings(relaxation=0.0)
+    with pytest.raises(ConfigError, match="grid"):
+        CaseSettings.for_grid("huge")
