@@ -194,6 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_solve)
 
+    from .tables.cli import add_tables_parser
+    add_tables_parser(sub)
+
     sp = sub.add_parser("demo", help="the main job on the shipped data")
     sp.add_argument("--vehicle")
     sp.set_defaults(func=cmd_demo)

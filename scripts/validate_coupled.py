@@ -1,0 +1,152 @@
+"""Coupled model vs the thesis (Halwick 2012, ch. 3.1 and 5.2-5.4) and the experiment.
+
+    python scripts/validate_coupled.py [--grid coarse] [--out docs/validation_coupled.md]
+
+Runs the D1A at the thesis's conditions (0 deg AoA): hover at 6000 and 10,000 RPM; 6.1, 10.7
+and 18.3 m/s at 6000 and 8000 RPM; the NACA 4412 polar at 6.1 and 18.3 m/s; and the thesis's
+uniform 5.39 N momentum-source disk. Writes a Markdown table with errors and trend checks.
+Targets are measurements and the thesis's results, never fitted constants.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ductuav.airfoil import load_polar
+from ductuav.coupling.case import CaseSettings, solve_case
+from ductuav.vehicle import load_vehicle
+
+EXP_HOVER = {6000: 13.75, 10000: 35.6}          # Fig. 3-4 / sec. 5.3.2 [N]
+THESIS_COUPLED = {0.0: 13.17}                   # coupled BET-CFD hover lift at 6000 RPM [N]
+SPEEDS = (6.1, 10.7, 18.3)
+
+
+def run(vehicle, rpm, V, settings, label, warm=None):
+    t0 = time.perf_counter()
+    res, state = solve_case(vehicle, rpm, rpm, V, 0.0, settings, warm_state=warm)
+    print(f"  {label:28s} lift {res.lift:7.2f} N  drag {res.drag:6.2f} N  thrust "
+          f"{res.thrust[0]:5.2f}/{res.thrust[1]:5.2f} N  share {res.duct_share:+.2f}  "
+          f"conv {res.converged}  {time.perf_counter() - t0:5.0f} s", flush=True)
+    return res, state
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--grid", default="coarse")
+    ap.add_argument("--out", default="docs/validation_coupled.md")
+    ap.add_argument("--max-updates", type=int, default=150)
+    args = ap.parse_args(argv)
+    v = load_vehicle()
+    s = CaseSettings.for_grid(args.grid, max_updates=args.max_updates)
+    t_all = time.perf_counter()
+    rows = {}
+    print(f"grid {args.grid} (h = {s.h * 1000:.0f} mm)")
+    for rpm in (6000, 10000):
+        rows[("hover", rpm)], _ = run(v, rpm, 0.0, s, f"hover {rpm} RPM")
+    for rpm in (6000, 8000):
+        warm = None
+        for V in SPEEDS:
+            rows[("bet", rpm, V)], warm = run(v, rpm, V, s, f"{rpm} RPM {V} m/s", warm)
+    p4412 = load_polar("naca4412_re70k", aspect_ratio=v.rotor.aspect_ratio)
+    v4412 = dataclasses.replace(v, rotor=dataclasses.replace(v.rotor, polar=p4412))
+    for V in (6.1, 18.3):
+        rows[("4412", V)], _ = run(v4412, 6000, V, s, f"NACA 4412 6000 RPM {V} m/s")
+    su = dataclasses.replace(s, rotor_model="uniform", uniform_thrust=5.39)
+    for V in SPEEDS:
+        rows[("uniform", V)], _ = run(v, 6000, V, su, f"uniform 5.39 N {V} m/s")
+    wall = time.perf_counter() - t_all
+
+    h6, h10 = rows[("hover", 6000)], rows[("hover", 10000)]
+    lines = [
+        "# Coupled BET / momentum-source model vs the thesis",
+        "",
+        f"Produced by `python scripts/validate_coupled.py --grid {args.grid}` "
+        f"(h = {s.h * 1000:.0f} mm, {wall / 60:.1f} min on this machine). D1A vehicle file, "
+        "polar `d1a_blended`, AoA 0, no tip loss (as the thesis's coupled runs).",
+        "",
+        "## Hover",
+        "",
+        "| case | ours | experiment | error | thesis coupled |",
+        "|---|---|---|---|---|",
+        f"| lift 6000 RPM [N] | {h6.lift:.2f} | 13.75 | {h6.lift / 13.75 - 1:+.1%} | 13.17 "
+        "(-4.2 %) |",
+        f"| lift 10,000 RPM [N] | {h10.lift:.2f} | 35.6 | {h10.lift / 35.6 - 1:+.1%} | - |",
+        f"| rotor thrust per fan 6000 RPM [N] | {h6.thrust.mean():.2f} | 4.47-5.5 (est.) | - "
+        "| - |",
+        f"| duct + body share of lift 6000 RPM | {h6.duct_share:.1%} | 20-35 % (est.) | - | "
+        "~25 % |",
+        "",
+        "## Edgewise flight, 0 deg AoA",
+        "",
+        "| RPM | V [m/s] | lift [N] | drag [N] | thrust front/aft [N] | M_y [N m] | share | "
+        "converged |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for rpm in (6000, 8000):
+        for V in SPEEDS:
+            r = rows[("bet", rpm, V)]
+            lines.append(f"| {rpm} | {V} | {r.lift:.2f} | {r.drag:.2f} | {r.thrust[0]:.2f} / "
+                         f"{r.thrust[1]:.2f} | {r.pitch_moment:+.3f} | {r.duct_share:+.1%} | "
+                         f"{r.converged} |")
+    L6 = [rows[("bet", 6000, V)].lift for V in SPEEDS]
+    D6 = [rows[("bet", 6000, V)].drag for V in SPEEDS]
+    D8 = [rows[("bet", 8000, V)].drag for V in SPEEDS]
+    T6 = [rows[("bet", 6000, V)].thrust.sum() for V in SPEEDS]
+    aft = [rows[("bet", 6000, V)].thrust[1] > rows[("bet", 6000, V)].thrust[0]
+           for V in (10.7, 18.3)]
+    Lu = [rows[("uniform", V)].lift for V in SPEEDS]
+    r41 = [rows[("4412", V)].lift / rows[("bet", 6000, V)].lift - 1 for V in (6.1, 18.3)]
+
+    def yn(x):
+        return "yes" if x else "NO"
+
+    lines += [
+        "",
+        "## Trends the thesis reports (6000 RPM unless stated)",
+        "",
+        "| trend | thesis | ours | holds |",
+        "|---|---|---|---|",
+        f"| lift rises with speed | yes (exp. and coupled) | {L6[0]:.2f} -> {L6[1]:.2f} -> "
+        f"{L6[2]:.2f} N | {yn(L6[0] < L6[1] < L6[2] and L6[0] > h6.lift)} |",
+        f"| total fan thrust stays near hover | yes | {h6.thrust.sum():.2f} -> "
+        + " -> ".join(f"{t:.2f}" for t in T6) + " N | "
+        f"{yn(all(abs(t / h6.thrust.sum() - 1) < 0.15 for t in T6))} |",
+        f"| aft fan out-thrusts front at 10.7, 18.3 m/s | yes (coupled) | "
+        f"{aft} | {yn(all(aft))} |",
+        f"| drag rises with speed | nearly linear | " + " -> ".join(f"{d:.2f}" for d in D6)
+        + f" N | {yn(D6[0] < D6[1] < D6[2])} |",
+        "| drag grows with RPM (8000 vs 6000) | yes, more at high speed | "
+        + ", ".join(f"{a:.2f} vs {b:.2f}" for a, b in zip(D8, D6, strict=True))
+        + f" N | {yn(all(a > b for a, b in zip(D8, D6, strict=True)))} |",
+        f"| NACA 4412 lift vs GOE 527 blend | +28 % (6.1), +45 % (18.3) | "
+        f"{r41[0]:+.0%}, {r41[1]:+.0%} | {yn(0.1 < r41[0] < 0.5 and 0.2 < r41[1] < 0.7)} |",
+        f"| uniform 5.39 N disk: lift levels off or falls at top speed | yes | "
+        + " -> ".join(f"{x:.2f}" for x in Lu) + f" N | {yn(Lu[2] - Lu[1] < L6[2] - L6[1])} |",
+        "",
+        "Thesis coupled errors vs experiment at 6000 RPM: lift -4.2 % (hover), 9 % (10.7 m/s), "
+        "~30 % low (18.3 m/s); drag 17 % (10.7) and 23 % (18.3). The wind-tunnel lift and drag "
+        "curves (Fig. 3-11) are not in the surviving text, so the edgewise comparison is by "
+        "trend.",
+    ]
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(out)
+    summary = {"|".join(map(str, k)): r.summary() for k, r in rows.items()}
+    jtmp = out.with_suffix(".json.tmp")
+    jtmp.write_text(json.dumps(summary, indent=1, default=float))
+    jtmp.replace(out.with_suffix(".json"))
+    print(f"wrote {out} ({wall / 60:.1f} min)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,229 @@
+"""The aero table object and its interpolation, one scheme for numpy and casadi.
+
+Scheme: a casadi ``interpolant('aero', 'bspline', [mu, alpha, k], values)`` with all channels
+stacked, degree ``min(3, n - 1)`` per axis (cubic, C2 on the default grid: smooth for Newton /
+IPOPT), ``not-a-knot`` fit, so it reproduces the grid values. The numpy path calls the same
+casadi Function on columns of points (casadi maps it), so both agree to round-off.
+
+Out of the table box a casadi B-spline returns 0 with zero gradient. Inputs are therefore
+CLAMPED to the box [mu_0, mu_n] x [alpha_0, alpha_n] x [k_0, k_n] first (``fmin``/``fmax``:
+continuous, zero gradient across the clamped direction outside). The numpy path also issues an
+:class:`OutOfTableWarning`; the casadi path cannot warn (symbolic), so an optimiser sees the edge
+value. Rearward flight (u < 0) gives |alpha| > 90 deg and is clamped to the alpha edges.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from .store import channel_kind, channel_scale
+
+_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+
+
+class OutOfTableWarning(UserWarning):
+    """An interpolation point lay outside the table box and was clamped to its edge."""
+
+
+def _is_casadi(*xs) -> bool:
+    return any(isinstance(x, _CASADI_TYPES) for x in xs)
+
+
+def speed_aoa(u, w, eps: float = 1e-3):
+    """Airspeed and angle of attack from the body-axis velocity relative to the air.
+
+    (u, w): vehicle velocity relative to the air, body x (forward) and z (down) [m/s]; the
+    relative wind is -(u, w). With s = sqrt(u^2 + w^2 + eps^2)::
+
+        V     = s - eps                         (= |(u, w)| - eps + O(eps^2 / V))
+        alpha = 2 atan2(w, u + s)               (half-angle form of atan2(w, u), nose-up +)
+
+    Both are smooth with finite derivatives at u = w = 0 (V = 0, alpha = 0, d alpha / dw =
+    2 / eps there). ``eps`` [m/s]. Works on numpy values and casadi SX/MX symbols (no branch
+    on values). The atan2 branch cut stays on the negative u axis (rearward flight).
+    """
+    if _is_casadi(u, w):
+        sqrt, atan2 = ca.sqrt, ca.atan2
+    else:
+        sqrt, atan2 = np.sqrt, np.arctan2
+    s = sqrt(u * u + w * w + eps * eps)
+    return s - eps, 2.0 * atan2(w, u + s)
+
+
+def _degree(n: int) -> int:
+    return min(3, n - 1)
+
+
+@dataclass(frozen=True, eq=False)
+class AeroTable:
+    """Nondimensional aero table on the (mu, alpha, k) grid.
+
+    mu [-], alpha [rad], k [-]: axes. ``data`` (nmu, nalpha, nk, nch): coefficients in the
+    order of ``channels`` (see :mod:`ductuav.tables.store` for the scaling). ``disk``: per-fan
+    ``{fan}_inflow_speed`` (/ Omega_f R) and ``{fan}_blade_alpha`` [rad], float32,
+    (nmu, nalpha, nk, nr, npsi). ``converged`` int8, ``residual`` (nfan, nmu, nalpha, nk)
+    (thesis eq. 4.16, relative), ``n_updates``. ``radius`` R [m], ``rho`` the case solver's density
+    [kg/m^3], ``fan_position_b`` (nfan, 3) hub positions [m, body axes], ``attrs``: the file's
+    global attributes (provenance).
+    """
+
+    mu: np.ndarray
+    alpha: np.ndarray
+    k: np.ndarray
+    channels: tuple[str, ...]
+    data: np.ndarray
+    disk: dict[str, np.ndarray]
+    converged: np.ndarray
+    residual: np.ndarray
+    n_updates: np.ndarray
+    radius: float
+    rho: float
+    reference_rpm: float
+    fan_names: tuple[str, ...]
+    part_names: tuple[str, ...]
+    fan_position_b: np.ndarray
+    attrs: dict[str, str] = field(default_factory=dict)
+    source: str = ""
+
+    # --- axes -----------------------------------------------------------------------------
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return (self.mu.size, self.alpha.size, self.k.size)
+
+    @property
+    def box(self) -> np.ndarray:
+        """(3, 2): [lo, hi] of mu, alpha [rad], k."""
+        return np.array([[self.mu[0], self.mu[-1]], [self.alpha[0], self.alpha[-1]],
+                         [self.k[0], self.k[-1]]])
+
+    def channel_index(self, name: str) -> int:
+        """Row of ``name`` in the casadi output vector."""
+        try:
+            return self.channels.index(name)
+        except ValueError:
+            raise KeyError(f"no channel {name!r}; channels: {', '.join(self.channels)}") from None
+
+    def grid_values(self) -> dict[str, np.ndarray]:
+        """Coefficient arrays (nmu, nalpha, nk) by channel name (views of ``data``)."""
+        return {c: self.data[..., i] for i, c in enumerate(self.channels)}
+
+    @cached_property
+    def _kinds(self) -> tuple[str, ...]:
+        return tuple(channel_kind(c) for c in self.channels)
+
+    # --- interpolation --------------------------------------------------------------------
+    @cached_property
+    def _interpolant(self) -> ca.Function:
+        values = np.transpose(self.data, (3, 0, 1, 2)).ravel(order="F")
+        deg = [_degree(n) for n in self.shape]
+        return ca.interpolant("aero", "bspline", [self.mu, self.alpha, self.k], values,
+                              {"degree": deg})
+
+    @cached_property
+    def _function(self) -> ca.Function:
+        mu, al, k = ca.MX.sym("mu"), ca.MX.sym("alpha"), ca.MX.sym("k")
+        b = self.box
+        x = ca.vertcat(ca.fmin(ca.fmax(mu, b[0, 0]), b[0, 1]),
+                       ca.fmin(ca.fmax(al, b[1, 0]), b[1, 1]),
+                       ca.fmin(ca.fmax(k, b[2, 0]), b[2, 1]))
+        return ca.Function("aero_coefficients", [mu, al, k], [self._interpolant(x)],
+                           ["mu", "alpha", "k"], ["c"])
+
+    def casadi_coefficients(self) -> ca.Function:
+        """casadi Function (mu, alpha [rad], k) -> c (nch,), inputs clamped to the box.
+
+        Row ``i`` is channel ``channels[i]`` (:meth:`channel_index`). Call it with numbers,
+        SX or MX; it maps over 1 x n rows.
+        """
+        return self._function
+
+    def coefficient_array(self, mu, alpha, k) -> np.ndarray:
+        """Coefficients at broadcast points, shape (..., nch). Out-of-box points are clamped
+        with an :class:`OutOfTableWarning`."""
+        m, a, kk = np.broadcast_arrays(np.asarray(mu, float), np.asarray(alpha, float),
+                                       np.asarray(k, float))
+        shape = m.shape
+        pts = np.stack([m.ravel(), a.ravel(), kk.ravel()])
+        if pts.shape[1] == 0:
+            return np.zeros(shape + (len(self.channels),))
+        b = self.box
+        tol = 1e-12 * np.maximum(1.0, np.abs(b))
+        out = (pts < (b[:, :1] - tol[:, :1])) | (pts > (b[:, 1:] + tol[:, 1:]))
+        if out.any() or not np.all(np.isfinite(pts)):
+            names = [n for n, o in zip(("mu", "alpha", "k"), out.any(axis=1), strict=True) if o]
+            warnings.warn(
+                f"{int(out.any(axis=0).sum())} of {pts.shape[1]} point(s) outside the aero "
+                f"table box ({', '.join(names)}; mu [{b[0, 0]:g}, {b[0, 1]:g}], alpha "
+                f"[{np.degrees(b[1, 0]):g}, {np.degrees(b[1, 1]):g}] deg, k "
+                f"[{b[2, 0]:g}, {b[2, 1]:g}]): clamped to the edge", OutOfTableWarning,
+                stacklevel=3)
+        pts = np.clip(pts, b[:, :1], b[:, 1:])
+        c = np.asarray(self._function(pts[0:1], pts[1:2], pts[2:3]))   # (nch, n)
+        return c.T.reshape(shape + (len(self.channels),))
+
+    def coefficients(self, mu, alpha, k) -> dict[str, np.ndarray]:
+        """Coefficients by channel name at broadcast points (numpy); clamped + warned."""
+        c = self.coefficient_array(mu, alpha, k)
+        return {name: c[..., i] for i, name in enumerate(self.channels)}
+
+    # --- dimensional loads ----------------------------------------------------------------
+    def loads(self, u, w, omega_front, omega_aft, rho=None) -> dict:
+        """Dimensional loads from the body-axis velocity and the fan speeds.
+
+        u, w: vehicle velocity relative to the air, body x and z [m/s]; omega_front,
+        omega_aft [rad/s] (> 0); rho [kg/m^3] (default: the table's). With
+        (V, alpha) = :func:`speed_aoa` (u, w), mu = V / (Omega_f R), k = Omega_a / Omega_f and
+        c the interpolated coefficients::
+
+            F = c_F rho A (Omega_f R)^2,  M = c_M rho A R (Omega_f R)^2,
+            P = c_P rho A (Omega_f R)^3,  A = pi R^2.
+
+        Returns a dict: every channel name (fan loads on the rotor about its hub, part loads
+        about the reference point; N, N m, W), the totals ``Fx..Mz`` of all loads about the
+        reference point (M_ref = sum M + sum r_hub x F_fan), and ``V``, ``alpha``, ``mu``,
+        ``k``. Numbers or numpy arrays in, numpy out (with the clamp warning); any casadi SX/MX
+        in, casadi expressions out (the same arithmetic). Sideslip is not modelled.
+        """
+        rho = self.rho if rho is None else rho
+        R = self.radius
+        symbolic = _is_casadi(u, w, omega_front, omega_aft, rho)
+        if not symbolic and np.any(np.asarray(omega_front) <= 0):
+            raise ValueError("loads: omega_front must be > 0 rad/s")
+        V, alpha = speed_aoa(u, w)
+        mu = V / (omega_front * R)
+        k = omega_aft / omega_front
+        if symbolic:
+            c = self._function(mu, alpha, k)
+
+            def col(i):
+                return c[i]
+        else:
+            arr = self.coefficient_array(mu, alpha, k)
+
+            def col(i):
+                return arr[..., i]
+        out = {"V": V, "alpha": alpha, "mu": mu, "k": k}
+        scale = {kind: channel_scale(name, rho, R, omega_front)
+                 for kind, name in (("force", "x_Fx"), ("moment", "x_Mx"), ("power", "x_power"))}
+        for i, name in enumerate(self.channels):
+            out[name] = col(i) * scale[self._kinds[i]]
+        tot = {s: 0.0 for s in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")}
+        for owner in self.part_names:
+            for s in tot:
+                tot[s] = tot[s] + out[f"{owner}_{s}"]
+        for j, f in enumerate(self.fan_names):
+            x, y, z = (float(v) for v in self.fan_position_b[j])
+            fx, fy, fz = out[f"{f}_Fx"], out[f"{f}_Fy"], out[f"{f}_Fz"]
+            tot["Fx"] = tot["Fx"] + fx
+            tot["Fy"] = tot["Fy"] + fy
+            tot["Fz"] = tot["Fz"] + fz
+            tot["Mx"] = tot["Mx"] + out[f"{f}_Mx"] + (y * fz - z * fy)
+            tot["My"] = tot["My"] + out[f"{f}_My"] + (z * fx - x * fz)
+            tot["Mz"] = tot["Mz"] + out[f"{f}_Mz"] + (x * fy - y * fx)
+        out.update(tot)
+        return out
