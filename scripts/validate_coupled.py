@@ -17,8 +17,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from ductuav.airfoil import load_polar
 from ductuav.coupling.case import CaseSettings, solve_case
 from ductuav.vehicle import load_vehicle
@@ -120,14 +118,14 @@ def main(argv=None):
         f"{yn(all(abs(t / h6.thrust.sum() - 1) < 0.15 for t in T6))} |",
         f"| aft fan out-thrusts front at 10.7, 18.3 m/s | yes (coupled) | "
         f"{aft} | {yn(all(aft))} |",
-        f"| drag rises with speed | nearly linear | " + " -> ".join(f"{d:.2f}" for d in D6)
+        "| drag rises with speed | nearly linear | " + " -> ".join(f"{d:.2f}" for d in D6)
         + f" N | {yn(D6[0] < D6[1] < D6[2])} |",
         "| drag grows with RPM (8000 vs 6000) | yes, more at high speed | "
         + ", ".join(f"{a:.2f} vs {b:.2f}" for a, b in zip(D8, D6, strict=True))
         + f" N | {yn(all(a > b for a, b in zip(D8, D6, strict=True)))} |",
         f"| NACA 4412 lift vs GOE 527 blend | +28 % (6.1), +45 % (18.3) | "
         f"{r41[0]:+.0%}, {r41[1]:+.0%} | {yn(0.1 < r41[0] < 0.5 and 0.2 < r41[1] < 0.7)} |",
-        f"| uniform 5.39 N disk: lift levels off or falls at top speed | yes | "
+        "| uniform 5.39 N disk: lift levels off or falls at top speed | yes | "
         + " -> ".join(f"{x:.2f}" for x in Lu) + f" N | {yn(Lu[2] - Lu[1] < L6[2] - L6[1])} |",
         "",
         "Thesis coupled errors vs experiment at 6000 RPM: lift -4.2 % (hover), 9 % (10.7 m/s), "

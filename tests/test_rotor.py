@@ -31,7 +31,8 @@ class ThinAirfoil:
         return 2 * np.pi * a, np.full_like(a, self.cd0)
 
 
-def ideal_rotor(theta_tip=np.radians(6.0), R=0.5, blades=2, chord=0.04):
+def ideal_rotor(theta_tip_deg=6.0, R=0.5, blades=2, chord=0.04):
+    theta_tip = np.radians(theta_tip_deg)
     r = np.linspace(0.25 * R, R, 60)
     return Rotor(R, 0.25 * R, blades, r, np.full_like(r, chord), theta_tip * R / r,
                  ThinAirfoil())
@@ -51,7 +52,8 @@ def test_ideal_twist_bet_with_momentum_inflow_matches_bemt():
     grid = disk_grid(rotor.hub_radius, rotor.radius, 40, 64, spacing="uniform")
     omega = 100.0
     bemt = solve_bemt(rotor, grid, omega, tip_loss=False)
-    # ideal twist -> uniform inflow (to small-angle accuracy); momentum theory v_h = sqrt(T / (2 rho A_annulus))
+    # ideal twist -> uniform inflow (to small-angle accuracy);
+    # momentum theory v_h = sqrt(T / (2 rho A_annulus))
     area = np.pi * (rotor.radius**2 - rotor.hub_radius**2)
     v_h = np.sqrt(bemt.thrust / (2 * RHO * area))
     assert np.std(bemt.v_i) / np.mean(bemt.v_i) < 0.02

@@ -116,7 +116,7 @@ def solve_bemt(rotor, grid: DiskGrid, omega: float, V: float = 0.0, *, rho: floa
     fa, fb = Rs[first, np.arange(r.size)], Rs[first + 1, np.arange(r.size)]
     # Illinois (modified regula falsi), vectorised: [b, a] always brackets the root
     it, c = 0, b
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
         c = b - fb * (b - a) / (fb - fa)
         fc = residual(c)
         cross = np.sign(fc) != np.sign(fb)
