@@ -194,8 +194,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_solve)
 
+    from .dynamics.cli import add_simulate_parser, add_trim_parser
     from .tables.cli import add_tables_parser
     add_tables_parser(sub)
+    add_trim_parser(sub)
+    add_simulate_parser(sub)
 
     sp = sub.add_parser("demo", help="the main job on the shipped data")
     sp.add_argument("--vehicle")

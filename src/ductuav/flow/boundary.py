@@ -6,7 +6,9 @@ it, V_inf . n < 0 (n the outward normal); all other faces (and every face in hov
 
 Velocity (ghost layers, used by the advection/diffusion stencils):
 
-* inflow face: every component's ghost = the freestream value (Dirichlet),
+* inflow face: every component's ghost = the freestream value (Dirichlet), except where the
+  local flow leaves through the face (a wake blown against the freestream, e.g. the fans'
+  downwash at small speed and positive AoA): there zero gradient, as on an outflow face,
 * outflow face: zero gradient (ghost = the nearest interior value; for the normal component
   the value on the boundary face itself).
 
@@ -14,7 +16,10 @@ The normal velocity ON a boundary face is not fixed: the pressure projection set
 the face pressure p_b below as a Dirichlet value (ghost p = 2 p_b - p_inside; the correction
 phi is 0 on the face, so the FFT solve is homogeneous). Face pressure [Pa, gauge to p_inf]:
 
-* inflow face: freestream total pressure,           p_b = rho/2 (|V_inf|^2 - |u_b|^2)
+* inflow face, u_b . n < 0 (inflow):                 p_b = rho/2 (|V_inf|^2 - |u_b|^2)
+* inflow face, u_b . n >= 0 (local outflow):         p_b = 0
+  (the total-pressure form applied to outgoing flow is a runaway: faster outflow, lower p_b,
+  faster outflow; it blew up the D1A at 4.4 m/s and 10 deg AoA)
 * outflow face, u_b . n >= 0 (outflow):              p_b = 0
 * outflow face, u_b . n <  0 (backflow):             p_b = -rho/2 |u_b - V_t|^2
 
@@ -35,6 +40,19 @@ def _sl(axis, idx, ndim=3):
     s = [slice(None)] * ndim
     s[axis] = idx
     return tuple(s)
+
+
+def _outgoing(un, stagger_axis):
+    """Mask of boundary cells with outgoing normal velocity ``un`` (2-D cross-section); for a
+    component staggered along the cross-section axis ``stagger_axis`` the mask grows by one
+    along it (a face is outgoing if either neighbouring cell is)."""
+    m = un > 0.0
+    if stagger_axis is None:
+        return m
+    pad = np.concatenate([m.take([0], stagger_axis), m, m.take([-1], stagger_axis)],
+                         stagger_axis)
+    n = pad.shape[stagger_axis]
+    return pad.take(range(n - 1), stagger_axis) | pad.take(range(1, n), stagger_axis)
 
 
 class OpenBoundary:
@@ -62,14 +80,16 @@ class OpenBoundary:
                     lo_b, hi_b = g, g + na
                 else:       # tangential: first/last interior cells
                     lo_b, hi_b = g, g + na - 1
-                if self.inflow[a][0]:
-                    arr[_sl(a, slice(0, g))] = self.V[c]
-                else:
-                    arr[_sl(a, slice(0, g))] = arr[_sl(a, slice(lo_b, lo_b + 1))]
-                if self.inflow[a][1]:
-                    arr[_sl(a, slice(hi_b + 1, None))] = self.V[c]
-                else:
-                    arr[_sl(a, slice(hi_b + 1, None))] = arr[_sl(a, slice(hi_b, hi_b + 1))]
+                normal = (u, v, w)[a]
+                for side, ghosts, b in ((0, slice(0, g), lo_b), (1, slice(hi_b + 1, None), hi_b)):
+                    inside = arr[_sl(a, slice(b, b + 1))]
+                    if self.inflow[a][side]:
+                        i_n = g if side == 0 else g + na
+                        un = (-1.0 if side == 0 else 1.0) * normal[_sl(a, i_n)]
+                        out = _outgoing(un, None if c == a else (c if c < a else c - 1))
+                        arr[_sl(a, ghosts)] = np.where(np.expand_dims(out, a), inside, self.V[c])
+                    else:
+                        arr[_sl(a, ghosts)] = inside
 
     def fill_scalar(self, q):
         """Zero-gradient ghosts of a padded cell-centred array (eddy viscosity)."""
@@ -119,7 +139,9 @@ class OpenBoundary:
                 sgn = -1.0 if side == 0 else 1.0
                 un = sgn * ub[a]
                 if self.inflow[a][side]:
-                    pb = self.p0 - half_rho * (ub[0] ** 2 + ub[1] ** 2 + ub[2] ** 2)
+                    pb = np.where(un < 0.0,
+                                  self.p0 - half_rho * (ub[0] ** 2 + ub[1] ** 2 + ub[2] ** 2),
+                                  0.0)
                 else:
                     rel = ub - self.V[:, None, None]
                     rel[a] = ub[a]  # the normal part of V is not subtracted

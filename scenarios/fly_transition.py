@@ -1,0 +1,87 @@
+"""Fly a hover -> forward-flight transition by driving the dynamics API directly.
+
+    .venv/bin/python scenarios/fly_transition.py [--table PATH] [--speed 8] [--ramp 6]
+                                                 [--duration 14] [--out out/fly_transition]
+
+1. trim sweep 0 .. speed (continuation) -> the trim RPMs and vane settings vs airspeed;
+2. a speed ramp V(t) from 0 to ``speed`` over ``ramp`` seconds (starting at t = 1 s) is turned
+   into absolute time schedules of rpm_front, rpm_aft, vane_common and vane_diff (the trim
+   values at V(t));
+3. simulated with RK4 from the hover trim, with pitch/roll/yaw rate damping and roll attitude
+   hold (RateSAS: no pitch attitude hold, so the schedule flies the pitch-over);
+4. results.csv, run.json and plots in --out; the final state is compared with the trim at
+   ``speed``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ductuav.dynamics import RateSAS, Schedule, find_trim, load_flight_model, trim_sweep
+from ductuav.dynamics.scenario import _provenance, plot_simulation, write_csv
+from ductuav.dynamics.simulate import simulate
+from ductuav.dynamics.vehicle_model import RPM
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--table", help="aero table (default: aero_tables/d1a_default.nc)")
+    ap.add_argument("--speed", type=float, default=8.0, help="target airspeed [m/s]")
+    ap.add_argument("--ramp", type=float, default=6.0, help="speed ramp duration [s]")
+    ap.add_argument("--duration", type=float, default=14.0, help="simulated time [s]")
+    ap.add_argument("--dt", type=float, default=0.005)
+    ap.add_argument("--out", default="out/fly_transition")
+    args = ap.parse_args(argv)
+
+    model = load_flight_model(args.table)
+    speeds = np.linspace(0.0, args.speed, 17)
+    sweep = trim_sweep(model, speeds)
+    if not sweep.complete:
+        print(f"fly_transition: {sweep.error}", file=sys.stderr)
+        return 1
+    tr = sweep.results
+    t_sched = 1.0 + args.ramp * speeds / args.speed          # V(t): linear ramp
+    t_sched = np.r_[0.0, t_sched, args.duration]
+    def col(f):
+        v = np.array([f(r) for r in tr])
+        return tuple(np.r_[v[0], v, v[-1]])
+    signals = [
+        Schedule("rpm_front", tuple(t_sched), col(lambda r: r.control[0]), absolute=True),
+        Schedule("rpm_aft", tuple(t_sched), col(lambda r: r.control[1]), absolute=True),
+        Schedule("vane_common", tuple(t_sched), col(lambda r: r.vane_common), absolute=True),
+        Schedule("vane_diff", tuple(t_sched), col(lambda r: r.vane_diff), absolute=True),
+    ]
+    sas = RateSAS(k_q=30.0, k_p=0.3, k_phi=0.6, k_r=0.3)
+    hover = tr[0]
+    sim = simulate(model, hover.state, hover.control, args.duration, args.dt, signals=signals,
+                   sas=sas)
+    target = find_trim(model, args.speed, guess=tr[-1])
+    o = sim.outputs
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "results.csv", sim.columns())
+    summary = {
+        "target_speed_m_s": args.speed, "final_airspeed_m_s": float(o["airspeed"][-1]),
+        "final_pitch_deg": float(np.degrees(o["theta"][-1])),
+        "target_pitch_deg": float(np.degrees(target.theta)),
+        "height_change_m": float(-(sim.x[-1, 2] - sim.x[0, 2])),
+        "max_roll_deg": float(np.max(np.abs(np.degrees(o["phi"])))),
+        "rpm_schedule": {"time_s": list(t_sched), "front": [v / RPM for v in col(
+            lambda r: r.control[0])], "aft": [v / RPM for v in col(lambda r: r.control[1])]},
+        **_provenance(model)}
+    (out / "run.json").write_text(json.dumps(summary, indent=1))
+    plot_simulation(sim, out, title="fly_transition (trim-scheduled RPM)")
+    for k in ("target_speed_m_s", "final_airspeed_m_s", "final_pitch_deg", "target_pitch_deg",
+              "height_change_m", "max_roll_deg"):
+        print(f"{k:>20s}  {summary[k]:.3f}")
+    print(f"wrote {out}/results.csv, run.json, states.png, trajectory.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,43 @@
+"""6-DOF flight dynamics of the tandem ducted-fan vehicle from aero tables.
+
+    rigid_body     state layout, quaternion kinematics, Newton-Euler with rotor momentum
+    vehicle_model  FlightModel: table loads, CG shift, gravity, motors, vanes, tilt, ram drag
+    trim           find_trim (Newton), optimise_trim (IPOPT), trim_sweep (continuation)
+    linear         linearize: A, B by AD, modes, stability/control derivatives
+    simulate       RK4 step (casadi, optional JIT) rolled out with mapaccum; input signals
+    turbulence     Dryden gusts (MIL-F-8785C / MIL-HDBK-1797 low altitude), seeded
+    scenario       TOML scenarios: load_scenario, run_scenario, write_results
+    cli            ``ductuav trim`` / ``ductuav simulate`` sub-parsers
+
+Names resolve lazily (``import ductuav.dynamics.cli`` does not import casadi). The
+function ``simulate`` is imported from its module (``from ductuav.dynamics.simulate import
+simulate``): the package attribute ``simulate`` is the sub-module.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "N_STATE": "rigid_body", "STATE_NAMES": "rigid_body",
+    "FlightModel": "vehicle_model", "Effectors": "vehicle_model",
+    "CONTROL_NAMES": "vehicle_model", "load_flight_model": "vehicle_model",
+    "default_table_path": "vehicle_model",
+    "TrimResult": "trim", "TrimSweep": "trim", "find_trim": "trim", "optimise_trim": "trim",
+    "trim_sweep": "trim",
+    "LinearModel": "linear", "Mode": "linear", "linearize": "linear",
+    "Simulator": "simulate", "SimResult": "simulate",
+    "simulate_trim": "simulate", "Step": "simulate", "Doublet": "simulate",
+    "Schedule": "simulate", "RateSAS": "simulate",
+    "DrydenTurbulence": "turbulence",
+    "Scenario": "scenario", "load_scenario": "scenario", "run_scenario": "scenario",
+    "write_results": "scenario", "write_sweep": "scenario",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,161 @@
+"""``ductuav trim`` and ``ductuav simulate``: thin I/O at the edge (RPM, degrees, m/s).
+
+Registered by the main CLI (``ductuav.cli.build_parser``)::
+
+    from .dynamics.cli import add_simulate_parser, add_trim_parser
+    add_trim_parser(sub)
+    add_simulate_parser(sub)
+
+Each sub-command sets ``func(args) -> int``; errors are DuctUAVErrors (the main CLI prints them
+and returns 2). A trim sweep that stops early still writes its files and returns 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+
+def _range(text: str) -> np.ndarray:
+    try:
+        a, b, s = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP, got {text!r}") from None
+    if not (s > 0 and b >= a >= 0 and math.isfinite(b)):
+        raise argparse.ArgumentTypeError(f"need STEP > 0 and STOP >= START >= 0, got {text!r}")
+    return np.round(np.arange(a, b + 0.5 * s, s), 12)
+
+
+def _num(lo: float, hi: float):
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not math.isfinite(x) or not lo <= x <= hi:
+            raise argparse.ArgumentTypeError(f"{x:g} is outside [{lo:g}, {hi:g}]")
+        return x
+    return parse
+
+
+def _json(obj) -> str:
+    def clean(o):
+        if isinstance(o, dict):
+            return {k: clean(v) for k, v in o.items()}
+        if isinstance(o, list | tuple):
+            return [clean(v) for v in o]
+        if isinstance(o, float | np.floating):
+            return float(o) if math.isfinite(o) else None
+        if isinstance(o, np.generic):
+            return o.item()
+        return o
+    return json.dumps(clean(obj), indent=2)
+
+
+def cmd_trim(args) -> int:
+    from .trim import find_trim, optimise_trim, trim_sweep
+    from .vehicle_model import load_flight_model
+    model = load_flight_model(args.table, args.vehicle)
+    climb = np.radians(args.climb_deg)
+    turn = np.radians(args.turn_rate_dps)
+    if args.sweep is not None:
+        from .scenario import write_sweep
+        sw = trim_sweep(model, args.sweep, climb, turn, tilt=np.radians(args.tilt_deg),
+                        optimise=args.optimise)
+        files = write_sweep(sw, args.out, model, plots=not args.no_plots)
+        for r in sw.results:
+            print(f"V {r.speed:6.2f} m/s  theta {np.degrees(r.theta):7.2f} deg  rpm "
+                  f"{r.rpm_front:7.0f} / {r.rpm_aft:7.0f}  power {r.power_W:7.1f} W"
+                  + ("" if r.within_limits else "  [" + "; ".join(r.notes) + "]"))
+        print("wrote " + ", ".join(str(f) for f in files))
+        if not sw.complete:
+            print(f"ductuav: trim sweep incomplete: {sw.error}", file=sys.stderr)
+            return 1
+        return 0
+    if args.optimise:
+        t = optimise_trim(model, args.speed, climb, turn)
+    else:
+        t = find_trim(model, args.speed, climb, turn, tilt=np.radians(args.tilt_deg))
+    d = t.to_dict()
+    if args.linearize:
+        from .linear import linearize
+        lin = linearize(model, t)
+        d["modes"] = [{"eigenvalue_re": m.eigenvalue.real, "eigenvalue_im": m.eigenvalue.imag,
+                       "frequency_rad_s": m.frequency, "damping": m.damping,
+                       "name": m.name, "dominant": list(m.dominant)} for m in lin.modes]
+        d["derivatives"] = lin.derivatives()
+    if args.json:
+        print(_json(d))
+    else:
+        for k, v in d.items():
+            if k not in ("modes", "derivatives"):
+                print(f"{k:>16s}  {v}")
+        if args.linearize:
+            print(lin.format_modes())
+            print(lin.format_derivatives())
+    return 0
+
+
+def add_trim_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("trim", help="trim the 6-DOF model (Newton / IPOPT) or sweep "
+                                            "speed")
+    g = sp.add_mutually_exclusive_group()
+    g.add_argument("--speed", type=_num(0.0, 100.0), default=0.0, help="airspeed [m/s]")
+    g.add_argument("--sweep", type=_range, metavar="START:STOP:STEP",
+                   help="continuation sweep in airspeed [m/s]; writes CSV + PNG to --out")
+    sp.add_argument("--climb-deg", type=_num(-90.0, 90.0), default=0.0,
+                    help="flight-path angle [deg], climb +")
+    sp.add_argument("--turn-rate-dps", type=_num(-360.0, 360.0), default=0.0,
+                    help="coordinated turn rate [deg/s], right +")
+    sp.add_argument("--tilt-deg", type=_num(-30.0, 30.0), default=0.0,
+                    help="fixed fan tilt [deg] (Newton trim)")
+    sp.add_argument("--optimise", action="store_true",
+                    help="minimum-power trim with the fan tilt free (IPOPT)")
+    sp.add_argument("--table", help="aero table (default: aero_tables/d1a_default.nc)")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--out", default="trim_sweep", help="output folder of --sweep")
+    sp.add_argument("--no-plots", action="store_true")
+    sp.add_argument("--linearize", action="store_true", help="also print modes, derivatives")
+    sp.add_argument("--json", action="store_true")
+    sp.set_defaults(func=cmd_trim)
+    return sp
+
+
+def cmd_simulate(args) -> int:
+    from .scenario import load_scenario, run_scenario, write_results
+    from .vehicle_model import load_flight_model
+    sc = load_scenario(args.scenario)
+    model = load_flight_model(args.table or sc.table, args.vehicle)
+    res = run_scenario(sc, model, jit=args.jit)
+    files = write_results(res, args.out, plots=not args.no_plots)
+    if res.sweep is not None:
+        print(f"{sc.name}: {len(res.sweep.results)} trim points; wrote "
+              + ", ".join(str(f) for f in files))
+        if not res.sweep.complete:
+            print(f"ductuav: trim sweep incomplete: {res.sweep.error}", file=sys.stderr)
+            return 1
+        return 0
+    s = res.sim
+    print(f"{sc.name}: {s.t[-1]:g} s at dt {s.dt:g} s ({'JIT' if s.jit else 'interpreted'}); "
+          f"final pitch {np.degrees(s.outputs['theta'][-1]):.2f} deg, height "
+          f"{-s.x[-1, 2]:.2f} m, airspeed {s.outputs['airspeed'][-1]:.2f} m/s")
+    print("wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
+def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("simulate", help="run a scenario TOML (6-DOF, RK4)")
+    sp.add_argument("scenario", help="scenario file, e.g. scenarios/hover_hold.toml")
+    sp.add_argument("--out", required=True, help="output folder (results.csv, run.json, PNG)")
+    sp.add_argument("--table", help="aero table (default: the scenario's, then "
+                                    "aero_tables/d1a_default.nc)")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--jit", action=argparse.BooleanOptionalAction, default=True,
+                    help="compile the RK4 step with gcc (falls back with a warning)")
+    sp.add_argument("--no-plots", action="store_true")
+    sp.set_defaults(func=cmd_simulate)
+    return sp

@@ -1,0 +1,481 @@
+"""Scenario files (TOML, data only), their runner and the results writer.
+
+Schema (units in the keys; unknown keys and bad values are ConfigErrors naming the file and the
+dotted key)::
+
+    schema = "ductuav.scenario/1"          # optional
+    [scenario]
+    name = "step_pitch"
+    kind = "simulation"                    # or "sweep": then only a [sweep] table with
+                                           # speed_start_m_s speed_stop_m_s speed_step_m_s
+                                           # climb_deg turn_rate_dps tilt_deg optimise
+    description = "..."                    # optional
+    duration_s = 10.0
+    dt_s = 0.005
+    table = "../aero_tables/x.nc"          # optional, relative to this file (--table wins)
+
+    [initial]                              # mode = "trim" (default): trim at
+    speed_m_s = 0.0                        #   airspeed, flight-path angle, turn rate
+    climb_deg = 0.0
+    turn_rate_dps = 0.0
+    tilt_deg = 0.0                         #   fixed fan tilt, or optimise = true (min power)
+    [initial.perturbation]                 # optional, added to the trim state
+    u_m_s = 0.0  v_m_s  w_m_s  p_dps  q_dps  r_dps  roll_deg  pitch_deg  yaw_deg
+    #  mode = "explicit": north_m east_m down_m roll_deg pitch_deg yaw_deg u_m_s v_m_s w_m_s
+    #  p_dps q_dps r_dps rpm_front rpm_aft rpm_cmd_front rpm_cmd_aft vane_common_deg
+    #  vane_diff_deg tilt_deg (missing keys: 0; rpm_cmd_* default to rpm_*)
+
+    [[input]]                              # any number
+    channel = "rpm_front"    # rpm_front rpm_aft rpm_collective rpm_differential (RPM)
+                             # vane_common vane_diff tilt (deg)
+    kind = "step"            # step: time_s, amplitude_rpm | amplitude_deg
+                             # doublet: time_s, duration_s, amplitude_*
+                             # schedule: times_s, values_rpm | values_deg, absolute = false
+
+    [turbulence]                           # optional Dryden (MIL-F-8785C low altitude)
+    intensity = "light"                    # light | moderate | severe, or w20_m_s = 7.7
+    altitude_m = 30.0
+    airspeed_m_s = 5.0                     # optional: default the initial speed
+    seed = 1
+
+    [sas]                                  # optional rate/attitude augmentation (RateSAS)
+    pitch_rpm_per_dps = 0.0   pitch_rpm_per_deg = 0.0   roll_deg_per_dps = 0.0
+    roll_deg_per_deg = 0.0    yaw_deg_per_dps = 0.0
+
+Outputs (:func:`write_results`): ``results.csv`` (units in the column names), ``run.json`` (the
+scenario as read, package version, table and vehicle provenance, the trim point) and PNG plots.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Section, load_toml
+from .rigid_body import N_STATE
+from .simulate import CHANNELS, Doublet, RateSAS, Schedule, SimResult, Step, simulate
+from .turbulence import W20_LEVELS, DrydenTurbulence
+from .vehicle_model import RPM
+
+SCHEMA = "ductuav.scenario/1"
+_RPM_CHANNELS = ("rpm_front", "rpm_aft", "rpm_collective", "rpm_differential")
+_EXPLICIT = ("north_m", "east_m", "down_m", "roll_deg", "pitch_deg", "yaw_deg", "u_m_s",
+             "v_m_s", "w_m_s", "p_dps", "q_dps", "r_dps", "rpm_front", "rpm_aft",
+             "rpm_cmd_front", "rpm_cmd_aft", "vane_common_deg", "vane_diff_deg", "tilt_deg")
+_PERTURB = ("u_m_s", "v_m_s", "w_m_s", "p_dps", "q_dps", "r_dps", "roll_deg", "pitch_deg",
+            "yaw_deg")
+
+
+@dataclass(frozen=True)
+class InitialCondition:
+    """mode "trim": speed [m/s], climb [rad], turn_rate [rad/s], tilt [rad], optimise, and a
+    perturbation dict (SI: u v w p q r roll pitch yaw); mode "explicit": ``explicit`` dict of
+    the explicit keys converted to SI (names without units)."""
+
+    mode: str = "trim"
+    speed: float = 0.0
+    climb: float = 0.0
+    turn_rate: float = 0.0
+    tilt: float = 0.0
+    optimise: bool = False
+    perturbation: dict = field(default_factory=dict)
+    explicit: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    name: str
+    description: str
+    duration: float
+    dt: float
+    initial: InitialCondition
+    signals: tuple
+    turbulence: dict | None
+    sas: RateSAS | None
+    table: str | None
+    source: str
+    raw: dict = field(repr=False)
+    kind: str = "simulation"
+    sweep: dict | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class ScenarioResult:
+    """trim: the initial TrimResult (or None); sim: SimResult (simulation scenarios); sweep:
+    TrimSweep (sweep scenarios)."""
+
+    scenario: Scenario
+    trim: object
+    sim: SimResult | None
+    model: object = field(repr=False)
+    sweep: object = None
+
+
+def _bool(sec: Section, name: str, default: bool) -> bool:
+    raw = sec._raw(name, default)
+    if not isinstance(raw, bool):
+        raise sec.error(name, f"must be true or false, got {raw!r}")
+    return raw
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario file (see the module docstring for the schema)."""
+    path = Path(path)
+    data = load_toml(path)
+    root = Section(data, path)
+    if root.has("schema"):
+        schema = root.str("schema")
+        if schema != SCHEMA:
+            raise root.error("schema", f"= {schema!r}; this ductuav reads {SCHEMA!r}")
+    sc = root.section("scenario")
+    name = sc.str("name")
+    desc = sc.str("description", default="")
+    kind = sc.str("kind", ("simulation", "sweep"), default="simulation")
+    table = sc.str("table", default="") or None
+    if table is not None:
+        table = str((path.parent / table).resolve())
+    if kind == "sweep":
+        sc.done()
+        sw = root.section("sweep")
+        start = sw.float("speed_start_m_s", 0.0, 100.0, default=0.0)
+        stop = sw.float("speed_stop_m_s", start, 100.0)
+        step = sw.float("speed_step_m_s", 0.0, 100.0, lo_open=True)
+        sweep = {"speeds": np.round(np.arange(start, stop + 0.5 * step, step), 12),
+                 "climb": np.radians(sw.float("climb_deg", -90.0, 90.0, default=0.0)),
+                 "turn_rate": np.radians(sw.float("turn_rate_dps", -360.0, 360.0,
+                                                  default=0.0)),
+                 "tilt": np.radians(sw.float("tilt_deg", -30.0, 30.0, default=0.0)),
+                 "optimise": _bool(sw, "optimise", False)}
+        sw.done()
+        root.done()
+        return Scenario(name, desc, 0.0, 0.0, InitialCondition(), (), None, None, table,
+                        str(path), data, "sweep", sweep)
+    dt = sc.float("dt_s", 1e-5, 0.1, lo_open=True)
+    duration = sc.float("duration_s", 0.0, 3600.0, lo_open=True)
+    n = round(duration / dt)
+    if abs(n * dt - duration) > 1e-9 * duration:
+        raise sc.error("duration_s", f"= {duration:g} is not a multiple of dt_s = {dt:g}")
+    sc.done()
+
+    ini = root.section("initial")
+    mode = ini.str("mode", ("trim", "explicit"), default="trim")
+    if mode == "trim":
+        pert = {}
+        ps = ini.section("perturbation", optional=True)
+        if ps is not None:
+            for k in _PERTURB:
+                if ps.has(k):
+                    v = ps.float(k, -1e3, 1e3)
+                    pert[k.rsplit("_", 1)[0] if not k.endswith("_m_s") else k[:-4]] = (
+                        np.radians(v) if k.endswith(("_deg", "_dps")) else v)
+            ps.done()
+        initial = InitialCondition(
+            "trim", speed=ini.float("speed_m_s", 0.0, 100.0, default=0.0),
+            climb=np.radians(ini.float("climb_deg", -90.0, 90.0, default=0.0)),
+            turn_rate=np.radians(ini.float("turn_rate_dps", -360.0, 360.0, default=0.0)),
+            tilt=np.radians(ini.float("tilt_deg", -30.0, 30.0, default=0.0)),
+            optimise=_bool(ini, "optimise", False), perturbation=pert)
+    else:
+        ex = {}
+        for k in _EXPLICIT:
+            if ini.has(k):
+                lo, hi = (0.0, 1e5) if k.startswith("rpm") else (-1e6, 1e6)
+                v = ini.float(k, lo, hi)
+                base = (k if k.startswith("rpm") else k[:-4] if k.endswith("_m_s")
+                        else k.rsplit("_", 1)[0])
+                ex[base] = (np.radians(v) if k.endswith(("_deg", "_dps"))
+                            else v * RPM if k.startswith("rpm") else v)
+        if "rpm_front" not in ex or "rpm_aft" not in ex:
+            raise ini.error("rpm_front", "and 'rpm_aft' are required in explicit mode")
+        initial = InitialCondition("explicit", explicit=ex)
+    ini.done()
+
+    signals = []
+    if root.has("input"):
+        for s in root.sections("input"):
+            signals.append(_read_signal(s, duration))
+    turb = None
+    ts = root.section("turbulence", optional=True)
+    if ts is not None:
+        if ts.has("intensity") and ts.has("w20_m_s"):
+            raise ts.error("intensity", "and 'w20_m_s' are exclusive")
+        if ts.has("w20_m_s"):
+            w20 = ts.float("w20_m_s", 0.0, 50.0)
+        else:
+            w20 = W20_LEVELS[ts.str("intensity", tuple(W20_LEVELS), default="light")]
+        turb = {"w20": w20, "altitude": ts.float("altitude_m", 0.0, 1e4, default=30.0),
+                "airspeed": ts.float("airspeed_m_s", 0.0, 100.0)
+                if ts.has("airspeed_m_s") else -1.0,
+                "seed": ts.int("seed", 0, 2**31 - 1, default=0)}
+        ts.done()
+    sas = None
+    ss = root.section("sas", optional=True)
+    if ss is not None:
+        sas = RateSAS(
+            k_q=ss.float("pitch_rpm_per_dps", 0.0, 1e4, default=0.0) * RPM / np.radians(1.0),
+            k_theta=ss.float("pitch_rpm_per_deg", 0.0, 1e4, default=0.0) * RPM
+            / np.radians(1.0),
+            k_p=ss.float("roll_deg_per_dps", 0.0, 100.0, default=0.0),
+            k_phi=ss.float("roll_deg_per_deg", 0.0, 100.0, default=0.0),
+            k_r=ss.float("yaw_deg_per_dps", 0.0, 100.0, default=0.0))
+        ss.done()
+    root.done()
+    return Scenario(name, desc, duration, dt, initial, tuple(signals), turb, sas, table,
+                    str(path), data)
+
+
+def _read_signal(s: Section, duration: float):
+    channel = s.str("channel", tuple(CHANNELS))
+    kind = s.str("kind", ("step", "doublet", "schedule"))
+    unit = "rpm" if channel in _RPM_CHANNELS else "deg"
+    other = "deg" if unit == "rpm" else "rpm"
+    for k in (f"amplitude_{other}", f"values_{other}"):
+        if s.has(k):
+            raise s.error(k, f"has the wrong unit: channel {channel!r} takes *_{unit}")
+    conv = RPM if unit == "rpm" else np.radians(1.0)
+    lim = 2e4 if unit == "rpm" else 90.0
+    if kind in ("step", "doublet"):
+        t0 = s.float("time_s", 0.0, duration)
+        amp = s.float(f"amplitude_{unit}", -lim, lim) * conv
+        if kind == "step":
+            sig = Step(channel, t0, amp)
+        else:
+            sig = Doublet(channel, t0, amp, s.float("duration_s", 0.0, duration, lo_open=True))
+    else:
+        times = s.array("times_s", 0.0, 1e5)
+        values = s.array(f"values_{unit}", -lim if unit == "deg" else -2e4, lim,
+                         length=times.size) * conv
+        if np.any(np.diff(times) <= 0):
+            raise s.error("times_s", "must be strictly increasing")
+        absolute = _bool(s, "absolute", False)
+        if absolute and channel not in ("rpm_front", "rpm_aft", "vane_common", "vane_diff",
+                                        "tilt"):
+            raise s.error("absolute", f"needs a single-control channel, not {channel!r}")
+        sig = Schedule(channel, tuple(times), tuple(values), absolute)
+    s.done()
+    return sig
+
+
+# --- runner -----------------------------------------------------------------------------------
+def initial_state(model, ini: InitialCondition):
+    """(x0, u0, trim or None) of an initial condition."""
+    from .rigid_body import quat_from_euler
+    from .trim import find_trim, optimise_trim
+    if ini.mode == "trim":
+        if ini.optimise:
+            tr = optimise_trim(model, ini.speed, ini.climb, ini.turn_rate)
+        else:
+            tr = find_trim(model, ini.speed, ini.climb, ini.turn_rate, tilt=ini.tilt)
+        x = tr.state.copy()
+        u = tr.control.copy()
+        p = ini.perturbation
+        if any(k in p for k in ("roll", "pitch", "yaw")):
+            import casadi as ca
+
+            from .rigid_body import euler_from_quat
+            ph, th, ps = (float(v) for v in euler_from_quat(ca.DM(x[3:7])))
+            x[3:7] = np.asarray(quat_from_euler(ph + p.get("roll", 0.0),
+                                                th + p.get("pitch", 0.0),
+                                                ps + p.get("yaw", 0.0))).ravel()
+        for i, k in enumerate(("u", "v", "w", "p", "q", "r")):
+            x[7 + i] += p.get(k, 0.0)
+        return x, u, tr
+    e = ini.explicit
+    x = np.zeros(N_STATE)
+    x[0:3] = [e.get("north", 0.0), e.get("east", 0.0), e.get("down", 0.0)]
+    x[3:7] = np.asarray(quat_from_euler(e.get("roll", 0.0), e.get("pitch", 0.0),
+                                        e.get("yaw", 0.0))).ravel()
+    x[7:13] = [e.get(k, 0.0) for k in ("u", "v", "w", "p", "q", "r")]
+    x[13:15] = [e["rpm_front"], e["rpm_aft"]]
+    u = np.array([e.get("rpm_cmd_front", e["rpm_front"]), e.get("rpm_cmd_aft", e["rpm_aft"]),
+                  e.get("vane_common", 0.0), e.get("vane_diff", 0.0), e.get("tilt", 0.0)])
+    return x, u, None
+
+
+def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit: bool = False
+                 ) -> ScenarioResult:
+    """Trim (or set) the initial state, build the inputs and turbulence, simulate."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    if model is None:
+        from .vehicle_model import load_flight_model
+        model = load_flight_model(table or scenario.table)
+    if scenario.kind == "sweep":
+        from .trim import trim_sweep
+        sw = scenario.sweep
+        res = trim_sweep(model, sw["speeds"], sw["climb"], sw["turn_rate"], tilt=sw["tilt"],
+                         optimise=sw["optimise"])
+        return ScenarioResult(scenario, None, None, model, res)
+    x0, u0, tr = initial_state(model, scenario.initial)
+    n = round(scenario.duration / scenario.dt)
+    wind = None
+    if scenario.turbulence is not None:
+        tb = scenario.turbulence
+        v = tb["airspeed"] if tb["airspeed"] >= 0 else (tr.speed if tr is not None else
+                                                        float(np.linalg.norm(x0[7:10])))
+        wind = DrydenTurbulence(v, tb["altitude"], tb["w20"], tb["seed"]).generate(
+            n + 1, scenario.dt)
+    sas = scenario.sas
+    if sas is not None and tr is not None:
+        sas = RateSAS(sas.k_q, sas.k_theta, sas.k_p, sas.k_phi, sas.k_r, tr.theta, tr.phi)
+    sim = simulate(model, x0, u0, scenario.duration, scenario.dt, signals=scenario.signals,
+                   wind_b=wind, jit=jit, sas=sas)
+    return ScenarioResult(scenario, tr, sim, model)
+
+
+# --- writers ----------------------------------------------------------------------------------
+def _provenance(model) -> dict:
+    from .. import __version__
+    tab = model.table
+    return {"ductuav_version": __version__, "table": tab.source,
+            "table_data_sha256": tab.attrs.get("data_sha256", ""),
+            "vehicle": model.vehicle.source, "vehicle_sha256": model.vehicle.sha256}
+
+
+def write_csv(path, columns: dict[str, np.ndarray]) -> Path:
+    path = Path(path)
+    names = list(columns)
+    arr = np.column_stack([np.asarray(columns[k], float) for k in names])
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        for row in arr:
+            w.writerow([f"{v:.10g}" for v in row])
+    return path
+
+
+def write_results(result: ScenarioResult, out_dir, *, plots: bool = True) -> list[Path]:
+    """results.csv, run.json and (plots) states.png, trajectory.png in ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if result.sweep is not None:
+        return write_sweep(result.sweep, out, result.model, plots=plots)
+    files = [write_csv(out / "results.csv", result.sim.columns())]
+    meta = {"scenario": result.scenario.raw, "scenario_file": result.scenario.source,
+            **_provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
+            "quat_norm_error": result.sim.quat_norm_error,
+            "trim": result.trim.to_dict() if result.trim is not None else None}
+    (out / "run.json").write_text(json.dumps(_clean(meta), indent=1))
+    files.append(out / "run.json")
+    if plots:
+        files += plot_simulation(result.sim, out, title=result.scenario.name)
+    return files
+
+
+def _clean(o):
+    if isinstance(o, dict):
+        return {str(k): _clean(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_clean(v) for v in o]
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, float) and not np.isfinite(o):
+        return None
+    return o
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_simulation(sim: SimResult, out_dir, title: str = "") -> list[Path]:
+    plt = _plt()
+    c = sim.columns()
+    t = c["time_s"]
+    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
+    groups = [("attitude [deg]", ("roll_deg", "pitch_deg", "yaw_deg")),
+              ("body rates [deg/s]", ("p_dps", "q_dps", "r_dps")),
+              ("body velocity [m/s]", ("u_m_s", "v_m_s", "w_m_s")),
+              ("fan speed [RPM]", ("rpm_front", "rpm_aft", "rpm_cmd_front", "rpm_cmd_aft")),
+              ("effectors [deg]", ("vane_common_deg", "vane_diff_deg", "tilt_deg")),
+              ("power [W]", ("power_front_W", "power_aft_W", "power_W"))]
+    for a, (lab, keys) in zip(ax.ravel(), groups, strict=True):
+        for k in keys:
+            a.plot(t, c[k], label=k, ls="--" if "cmd" in k else "-")
+        a.set_ylabel(lab)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    for a in ax[-1]:
+        a.set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    p1 = Path(out_dir) / "states.png"
+    fig.savefig(p1, dpi=90)
+    plt.close(fig)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
+    ax[0].plot(c["east_m"], c["north_m"])
+    ax[0].set_xlabel("east [m]")
+    ax[0].set_ylabel("north [m]")
+    ax[0].axis("equal")
+    ax[0].grid(alpha=0.3)
+    ax[1].plot(t, -c["down_m"], label="height [m]")
+    ax[1].plot(t, c["airspeed_m_s"], label="airspeed [m/s]")
+    ax[1].set_xlabel("time [s]")
+    ax[1].legend()
+    ax[1].grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    p2 = Path(out_dir) / "trajectory.png"
+    fig.savefig(p2, dpi=90)
+    plt.close(fig)
+    return [p1, p2]
+
+
+def sweep_columns(sweep) -> dict[str, np.ndarray]:
+    rows = [r.to_dict() for r in sweep.results]
+    keys = [k for k in rows[0] if k not in ("notes", "method", "converged", "within_limits")] \
+        if rows else ["speed_m_s"]
+    cols = {k: np.array([r[k] for r in rows], float) for k in keys}
+    cols["within_limits"] = np.array([float(r["within_limits"]) for r in rows])
+    return cols
+
+
+def write_sweep(sweep, out_dir, model=None, *, plots: bool = True) -> list[Path]:
+    """trim_sweep.csv (+ trim_sweep.json with provenance and the stop report, + PNG)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cols = sweep_columns(sweep)
+    files = [write_csv(out / "trim_sweep.csv", cols)]
+    meta = {"complete": sweep.complete, "failed_speed_m_s": sweep.failed_speed,
+            "error": sweep.error, "requested_speeds_m_s": list(map(float, sweep.speeds)),
+            "notes": {f"{r.speed:g}": list(r.notes) for r in sweep.results if r.notes}}
+    if model is not None:
+        meta.update(_provenance(model))
+    (out / "trim_sweep.json").write_text(json.dumps(_clean(meta), indent=1))
+    files.append(out / "trim_sweep.json")
+    if plots and sweep.results:
+        plt = _plt()
+        v = cols["speed_m_s"]
+        fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+        ax[0, 0].plot(v, cols["theta_deg"], "o-", label="theta")
+        ax[0, 0].plot(v, cols["phi_deg"], "s-", label="phi")
+        ax[0, 0].set_ylabel("attitude [deg]")
+        ax[0, 1].plot(v, cols["rpm_front"], "o-", label="front")
+        ax[0, 1].plot(v, cols["rpm_aft"], "s-", label="aft")
+        ax[0, 1].set_ylabel("fan speed [RPM]")
+        ax[1, 0].plot(v, cols["vane_common_deg"], "o-", label="vane common")
+        ax[1, 0].plot(v, cols["vane_diff_deg"], "s-", label="vane diff")
+        ax[1, 0].plot(v, cols["tilt_deg"], "^-", label="tilt")
+        ax[1, 0].set_ylabel("effectors [deg]")
+        ax[1, 1].plot(v, cols["power_W"], "o-", label="total")
+        ax[1, 1].set_ylabel("shaft power [W]")
+        for a in ax.ravel():
+            a.grid(alpha=0.3)
+            a.legend(fontsize=8)
+        for a in ax[1]:
+            a.set_xlabel("airspeed [m/s]")
+        fig.suptitle("trim sweep" + ("" if sweep.complete else
+                                     f" (stopped at {sweep.failed_speed:g} m/s)"))
+        fig.tight_layout()
+        p = out / "trim_sweep.png"
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        files.append(p)
+    return files

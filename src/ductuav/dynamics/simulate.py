@@ -1,0 +1,296 @@
+"""Time simulation: a casadi RK4 step built once (fixed dt), rolled out with ``mapaccum``.
+
+Classical RK4 (Butcher tableau c = (0, 1/2, 1/2, 1), b = (1, 2, 2, 1)/6) with the controls and
+the wind held over a step (zero-order hold at the step start)::
+
+    k1 = f(x_n, u_n, w_n), k2 = f(x_n + dt/2 k1, ...), k3 = f(x_n + dt/2 k2, ...),
+    k4 = f(x_n + dt k3, ...),  x_{n+1} = x_n + dt/6 (k1 + 2 k2 + 2 k3 + k4)
+
+The step can be JIT-compiled (``jit=True``: casadi's "shell" compiler, the system ``gcc``,
+``-O2``); when compilation fails the interpreted step is used with a warning.
+
+Inputs: :class:`Step`, :class:`Doublet` and :class:`Schedule` signals on named channels, added
+to the trim controls (SI inside; the scenario file converts RPM and degrees)::
+
+    rpm_front, rpm_aft        fan speed command [rad/s]
+    rpm_collective            both fans
+    rpm_differential          front +, aft -
+    vane_common, vane_diff, tilt   [rad]
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ConfigError, ConvergenceError
+from .rigid_body import N_STATE, QUAT
+from .vehicle_model import N_CONTROL, FlightModel
+
+#: channel -> (control index, sign) pairs
+CHANNELS: dict[str, tuple[tuple[int, float], ...]] = {
+    "rpm_front": ((0, 1.0),), "rpm_aft": ((1, 1.0),),
+    "rpm_collective": ((0, 1.0), (1, 1.0)), "rpm_differential": ((0, 1.0), (1, -1.0)),
+    "vane_common": ((2, 1.0),), "vane_diff": ((3, 1.0),), "tilt": ((4, 1.0),),
+}
+
+
+# --- input signals ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Step:
+    """amplitude (SI) added from ``time`` [s] on."""
+
+    channel: str
+    time: float
+    amplitude: float
+
+    def value(self, t):
+        return np.where(np.asarray(t) >= self.time, self.amplitude, 0.0)
+
+
+@dataclass(frozen=True)
+class Doublet:
+    """+amplitude on [time, time + duration/2), -amplitude on [time + duration/2, time +
+    duration), 0 elsewhere."""
+
+    channel: str
+    time: float
+    amplitude: float
+    duration: float
+
+    def value(self, t):
+        t = np.asarray(t)
+        half = self.time + 0.5 * self.duration
+        return (np.where((t >= self.time) & (t < half), self.amplitude, 0.0)
+                + np.where((t >= half) & (t < self.time + self.duration), -self.amplitude, 0.0))
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Piecewise-linear table (times [s] increasing, values SI), held beyond its ends. With
+    ``absolute`` the value replaces the trim control of the channel (single-index channels
+    only) instead of being added to it."""
+
+    channel: str
+    times: tuple[float, ...]
+    values: tuple[float, ...]
+    absolute: bool = False
+
+    def value(self, t):
+        return np.interp(np.asarray(t, float), self.times, self.values)
+
+
+def _check_signal(s) -> None:
+    if s.channel not in CHANNELS:
+        raise ConfigError(f"input channel {s.channel!r} is not one of {', '.join(CHANNELS)}")
+    if isinstance(s, Schedule):
+        if len(s.times) != len(s.values) or len(s.times) < 1:
+            raise ConfigError(f"schedule on {s.channel}: times and values need equal, non-zero "
+                              "lengths")
+        if np.any(np.diff(s.times) <= 0):
+            raise ConfigError(f"schedule on {s.channel}: times must be strictly increasing")
+        if s.absolute and len(CHANNELS[s.channel]) != 1:
+            raise ConfigError(f"schedule on {s.channel}: 'absolute' needs a single-fan channel")
+
+
+def control_history(u_trim, signals, t) -> np.ndarray:
+    """Controls (len(t), 5) = trim + signals (absolute schedules replace their channel)."""
+    t = np.asarray(t, float)
+    U = np.tile(np.asarray(u_trim, float), (t.size, 1))
+    for s in signals:
+        _check_signal(s)
+        if isinstance(s, Schedule) and s.absolute:
+            U[:, CHANNELS[s.channel][0][0]] = s.value(t)
+    for s in signals:
+        if isinstance(s, Schedule) and s.absolute:
+            continue
+        v = s.value(t)
+        for i, sign in CHANNELS[s.channel]:
+            U[:, i] += sign * v
+    return U
+
+
+# --- integrator -------------------------------------------------------------------------------
+def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step", opts=None
+                      ) -> ca.Function:
+    """casadi Function (x, u, w) -> x after one RK4 step of ``f(x, u, w)`` with fixed dt."""
+    nx = f.size1_in(0)
+    x = ca.SX.sym("x", nx)
+    u = ca.SX.sym("u", f.size1_in(1))
+    w = ca.SX.sym("w", f.size1_in(2))
+    k1 = f(x, u, w)
+    k2 = f(x + dt / 2 * k1, u, w)
+    k3 = f(x + dt / 2 * k2, u, w)
+    k4 = f(x + dt * k3, u, w)
+    xn = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function(name, [x, u, w], [xn], ["x", "u", "w"], ["x_next"], opts or {})
+
+
+JIT_OPTS = {"jit": True, "compiler": "shell",
+            "jit_options": {"flags": ["-O2"], "compiler": "gcc", "verbose": False}}
+
+
+@dataclass(frozen=True)
+class RateSAS:
+    """Stability augmentation (continuous, inside the RK4 step), SI gains::
+
+        d omega_cmd_front = -(k_q q + k_theta (theta - theta_ref)),  d omega_cmd_aft = -that
+        d vane_common     =  k_p p + k_phi (phi - phi_ref)
+        d vane_diff       = -k_r r
+
+    k_q [rad/s per rad/s], k_theta [rad/s per rad], k_p, k_r [rad per rad/s], k_phi [-]. Signs:
+    front-fan RPM up pitches nose-up; a + common vane rolls left (side force below the CG); a +
+    differential vane yaws right. Zero gains: open loop."""
+
+    k_q: float = 0.0
+    k_theta: float = 0.0
+    k_p: float = 0.0
+    k_phi: float = 0.0
+    k_r: float = 0.0
+    theta_ref: float = 0.0
+    phi_ref: float = 0.0
+
+    def law(self, x, u):
+        from .rigid_body import euler_from_quat
+        phi, theta, _ = euler_from_quat(x[QUAT])
+        dm = -(self.k_q * x[11] + self.k_theta * (theta - self.theta_ref))
+        return u + ca.vertcat(dm, -dm, self.k_p * x[10] + self.k_phi * (phi - self.phi_ref),
+                              -self.k_r * x[12], 0)
+
+
+class Simulator:
+    """Fixed-step RK4 of a :class:`FlightModel` (built once per dt).
+
+    ``rollout(x0, U, W)``: U (N, 5) controls, W (N, 3) wind (body axes) per step -> X (N+1, 15).
+    ``jit``: compile the step with gcc (falls back to interpreted with a warning); ``sas``: an
+    optional :class:`RateSAS` closing the loop inside the step."""
+
+    def __init__(self, model: FlightModel, dt: float, *, jit: bool = False,
+                 sas: RateSAS | None = None):
+        if not (np.isfinite(dt) and dt > 0):
+            raise ConfigError(f"dt = {dt} s must be > 0")
+        self.model, self.dt, self.sas = model, float(dt), sas
+        x = ca.SX.sym("x", N_STATE)
+        u = ca.SX.sym("u", N_CONTROL)
+        w = ca.SX.sym("w", 3)
+        u_tot = sas.law(x, u) if sas is not None else u
+        self.control_law = ca.Function("control_law", [x, u], [u_tot])
+        f = ca.Function("f_closed", [x, u, w], [model.f(x, u_tot, w)])
+        self.jit = False
+        step = None
+        if jit:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    step = rk4_step_function(f, self.dt, opts=JIT_OPTS)
+                self.jit = True
+            except RuntimeError as exc:
+                warnings.warn(f"JIT compilation of the RK4 step failed ({exc}); using the "
+                              "interpreted step", RuntimeWarning, stacklevel=2)
+        self.step = step if step is not None else rk4_step_function(f, self.dt)
+        self._rolls: dict[int, ca.Function] = {}
+
+    def _roll(self, n: int) -> ca.Function:
+        if n not in self._rolls:
+            self._rolls[n] = self.step.mapaccum("rollout", n)
+        return self._rolls[n]
+
+    def rollout(self, x0, U, W=None) -> np.ndarray:
+        U = np.atleast_2d(np.asarray(U, float))
+        n = U.shape[0]
+        W = np.zeros((n, 3)) if W is None else np.asarray(W, float)
+        X = np.asarray(self._roll(n)(np.asarray(x0, float), U.T, W.T)).T
+        return np.vstack([np.asarray(x0, float)[None, :], X])
+
+
+@dataclass(frozen=True, eq=False)
+class SimResult:
+    """A simulation: t (N+1,) [s], x (N+1, 15), u (N+1, 5) (the last row repeats), wind_b
+    (N+1, 3) [m/s], outputs: :attr:`FlightModel.OUTPUT_NAMES` -> (N+1,) arrays (SI);
+    quat_norm_error: max | |q| - 1 |; finite: every state finite; jit: the step was compiled.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    wind_b: np.ndarray
+    outputs: dict = field(repr=False)
+    dt: float
+    quat_norm_error: float
+    finite: bool
+    jit: bool
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Edge-unit columns for the results CSV (units in the names)."""
+        x, u, o = self.x, self.u, self.outputs
+        d = np.degrees
+        rpm = 30.0 / np.pi
+        cols = {"time_s": self.t, "north_m": x[:, 0], "east_m": x[:, 1], "down_m": x[:, 2],
+                "roll_deg": d(o["phi"]), "pitch_deg": d(o["theta"]), "yaw_deg": d(o["psi"]),
+                "u_m_s": x[:, 7], "v_m_s": x[:, 8], "w_m_s": x[:, 9], "p_dps": d(x[:, 10]),
+                "q_dps": d(x[:, 11]), "r_dps": d(x[:, 12]), "rpm_front": x[:, 13] * rpm,
+                "rpm_aft": x[:, 14] * rpm, "rpm_cmd_front": u[:, 0] * rpm,
+                "rpm_cmd_aft": u[:, 1] * rpm, "vane_common_deg": d(u[:, 2]),
+                "vane_diff_deg": d(u[:, 3]), "tilt_deg": d(o["tilt"]),
+                "airspeed_m_s": o["airspeed"], "alpha_deg": d(o["alpha"]),
+                "thrust_front_N": o["thrust_front"], "thrust_aft_N": o["thrust_aft"],
+                "power_front_W": o["power_front"], "power_aft_W": o["power_aft"],
+                "power_W": o["power"], "gust_u_m_s": self.wind_b[:, 0],
+                "gust_v_m_s": self.wind_b[:, 1], "gust_w_m_s": self.wind_b[:, 2],
+                "climb_rate_m_s": -np.gradient(x[:, 2], self.t) if len(self.t) > 1
+                else np.zeros(1)}
+        return cols
+
+
+def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, signals=(),
+             wind_b=None, simulator: Simulator | None = None, jit: bool = False,
+             sas: RateSAS | None = None) -> SimResult:
+    """Simulate from x0 with controls u_trim + signals for ``duration`` [s] at step dt [s].
+
+    The recorded controls ``u`` include the SAS contribution (if any).
+    wind_b: None, (N, 3) per step or a callable t -> (len(t), 3) [m/s, body axes].
+    Raises ConvergenceError (result: the SimResult) if the state becomes non-finite.
+    """
+    n = int(round(duration / dt))
+    if n < 1 or abs(n * dt - duration) > 1e-9 * max(1.0, duration):
+        raise ConfigError(f"duration {duration} s must be a positive multiple of dt {dt} s")
+    sim = simulator or Simulator(model, dt, jit=jit, sas=sas)
+    if abs(sim.dt - dt) > 1e-15:
+        raise ConfigError(f"simulator dt {sim.dt} differs from dt {dt}")
+    t = np.arange(n + 1) * dt
+    U = control_history(u_trim, signals, t)
+    if wind_b is None:
+        W = np.zeros((n + 1, 3))
+    elif callable(wind_b):
+        W = np.asarray(wind_b(t), float)
+    else:
+        W = np.asarray(wind_b, float)
+        if W.shape[0] == n:
+            W = np.vstack([W, W[-1:]])
+    if W.shape != (n + 1, 3):
+        raise ConfigError(f"wind_b must have shape ({n + 1}, 3), got {W.shape}")
+    X = sim.rollout(np.asarray(x0, float), U[:-1], W[:-1])
+    finite = bool(np.all(np.isfinite(X)))
+    if sim.sas is not None:
+        U = np.asarray(sim.control_law.map(n + 1)(np.nan_to_num(X.T), U.T)).T
+    outs = model.outputs(np.nan_to_num(X.T), U.T, W.T)
+    qerr = float(np.nanmax(np.abs(np.linalg.norm(X[:, QUAT], axis=1) - 1.0)))
+    res = SimResult(t, X, U, W, outs, float(dt), qerr, finite, sim.jit)
+    if not finite:
+        k = int(np.argmax(~np.all(np.isfinite(X), axis=1)))
+        raise ConvergenceError(f"simulation diverged: non-finite state at t = {t[k]:.4f} s",
+                               res)
+    return res
+
+
+def simulate_trim(model: FlightModel, trim, duration: float, dt: float, **kw) -> SimResult:
+    """:func:`simulate` from a :class:`~ductuav.dynamics.trim.TrimResult`."""
+    return simulate(model, trim.state, trim.control, duration, dt, **kw)
+
+
+__all__ = ["CHANNELS", "Doublet", "N_CONTROL", "N_STATE", "RateSAS", "Schedule", "SimResult",
+           "Simulator",
+           "Step", "control_history", "rk4_step_function", "simulate", "simulate_trim"]

@@ -1,0 +1,170 @@
+"""RK4/mapaccum simulation, input signals, Dryden turbulence, scenario files and the simulate
+CLI (notional table of test_dynamics)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from test_dynamics import notional_table_path
+
+from ductuav.dynamics import DrydenTurbulence, find_trim, load_flight_model, load_scenario
+from ductuav.dynamics.simulate import (
+    Doublet,
+    Schedule,
+    Simulator,
+    Step,
+    control_history,
+    simulate,
+)
+from ductuav.errors import ConfigError
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+@pytest.fixture(scope="session")
+def table_path(tmp_path_factory):
+    return notional_table_path(tmp_path_factory.mktemp("aero"))
+
+
+@pytest.fixture(scope="session")
+def model(table_path):
+    return load_flight_model(table_path)
+
+
+def test_rk4_matches_solve_ivp(model):
+    t = find_trim(model, 5.0)
+    x0 = t.state.copy()
+    x0[9] += 0.2
+    x0[11] += 0.02
+    u = t.control + np.array([5.0, -5.0, 0.01, 0.0, 0.0])
+    T, dt = 1.5, 0.005
+    sim = simulate(model, x0, u, T, dt)
+    ref = solve_ivp(lambda _t, x: model.xdot(x, u), (0.0, T), x0, rtol=1e-10, atol=1e-12,
+                    t_eval=sim.t[::50], method="DOP853")
+    err = np.abs(sim.x[::50] - ref.y.T)
+    scale = np.maximum(np.abs(ref.y.T), 1.0)
+    assert np.max(err / scale) < 1e-6
+    assert np.max(np.abs(sim.x[-1] - x0)[7:13]) > 1e-2     # it moved
+
+
+def test_signals_and_control_history():
+    t = np.array([0.0, 0.9, 1.0, 1.4, 1.5, 1.9, 2.0, 3.0])
+    s = Step("rpm_front", 1.0, 2.0)
+    d = Doublet("vane_common", 1.0, 0.1, 1.0)
+    sch = Schedule("rpm_differential", (0.0, 2.0), (0.0, 4.0))
+    U = control_history(np.array([100.0, 100.0, 0, 0, 0]), [s, d, sch], t)
+    assert np.allclose(U[:, 0], 100 + np.where(t >= 1, 2.0, 0.0) + 2.0 * t.clip(0, 2))
+    assert np.allclose(U[:, 1], 100 - 2.0 * t.clip(0, 2))
+    assert np.allclose(U[:, 2], [0, 0, 0.1, 0.1, -0.1, -0.1, 0, 0])
+    ab = Schedule("tilt", (0.0, 1.0), (0.0, 0.2), absolute=True)
+    assert np.allclose(control_history(np.array([1, 1, 0, 0, 0.5]), [ab], [0.5])[0, 4], 0.1)
+
+
+def test_dryden_statistics_and_seed():
+    d = DrydenTurbulence.from_intensity("moderate", 10.0, 30.0, seed=3)
+    g = d.generate(200000, 0.05)
+    _, sigma = d.scales
+    assert np.allclose(g.std(0), sigma, rtol=0.1)
+    assert np.array_equal(g[:100], DrydenTurbulence.from_intensity(
+        "moderate", 10.0, 30.0, seed=3).generate(100, 0.05))
+    other = DrydenTurbulence.from_intensity("moderate", 10.0, 30.0, seed=4).generate(100, 0.05)
+    assert not np.allclose(g[:100], other)
+    with pytest.raises(ConfigError):
+        DrydenTurbulence.from_intensity("extreme", 10.0, 30.0)
+
+
+def test_jit_or_warned_fallback(model):
+    import warnings
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        sim = Simulator(model, 0.01, jit=True)
+    assert sim.jit or any("JIT" in str(x.message) for x in w)
+    t = find_trim(model, 0.0)
+    X = sim.rollout(t.state, np.tile(t.control, (20, 1)))
+    assert np.allclose(X[-1, 7:13], 0.0, atol=1e-8)
+
+
+@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.toml")), ids=lambda p: p.stem)
+def test_shipped_scenarios_load(path):
+    sc = load_scenario(path)
+    assert sc.name == path.stem
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    return p
+
+
+GOOD = """
+[scenario]
+name = "x"
+duration_s = 1.0
+dt_s = 0.01
+[initial]
+speed_m_s = 0.0
+"""
+
+
+@pytest.mark.parametrize("extra,key", [
+    ("[scenario]\nname='x'\nduration_s=1.0\ndt_s=0.01\ncolour='red'\n[initial]\n",
+     "scenario.colour"),
+    ("[scenario]\nname='x'\nduration_s=1.0\ndt_s=-0.01\n[initial]\n", "scenario.dt_s"),
+    ("[scenario]\nname='x'\nduration_s=1.0\ndt_s=0.3\n[initial]\n", "scenario.dt_s"),
+    (GOOD + "[[input]]\nchannel='elevator'\nkind='step'\ntime_s=0.1\namplitude_rpm=1.0\n",
+     "input[0].channel"),
+    (GOOD + "[[input]]\nchannel='vane_common'\nkind='step'\ntime_s=0.1\namplitude_rpm=1.0\n",
+     "input[0].amplitude_rpm"),
+    (GOOD + "[[input]]\nchannel='rpm_aft'\nkind='pulse'\n", "input[0].kind"),
+    (GOOD + "[[input]]\nchannel='rpm_aft'\nkind='schedule'\ntimes_s=[0.0, 0.0]\n"
+            "values_rpm=[1.0, 2.0]\n", "input[0].times_s"),
+    (GOOD + "[turbulence]\nintensity='strong'\n", "turbulence.intensity"),
+    (GOOD + "[turbulence]\nseed=1.5\n", "turbulence.seed"),
+    (GOOD.replace("speed_m_s = 0.0", "speed_m_s = 0.0\ncruise = 1"), "initial.cruise"),
+    ("[scenario]\nname='x'\nduration_s=1.0\ndt_s=0.01\n", "initial"),
+])
+def test_scenario_errors_name_file_and_key(tmp_path, extra, key):
+    p = _write(tmp_path, extra)
+    with pytest.raises(ConfigError) as ei:
+        load_scenario(p)
+    msg = str(ei.value)
+    assert str(p) in msg and key in msg
+
+
+def _parser():
+    from ductuav.dynamics.cli import add_simulate_parser, add_trim_parser
+    p = argparse.ArgumentParser(prog="ductuav")
+    sub = p.add_subparsers(dest="command", required=True)
+    add_trim_parser(sub)
+    add_simulate_parser(sub)
+    return p
+
+
+def test_cli_simulate_writes_results(table_path, tmp_path, capsys):
+    out = tmp_path / "run"
+    args = _parser().parse_args(["simulate", str(SCENARIOS / "step_pitch.toml"), "--out",
+                                 str(out), "--table", str(table_path), "--no-jit"])
+    assert args.func(args) == 0
+    lines = (out / "results.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    for col in ("time_s", "north_m", "pitch_deg", "rpm_front", "rpm_aft", "power_W"):
+        assert col in head
+    assert len(lines) == 1 + 801
+    data = np.loadtxt(out / "results.csv", delimiter=",", skiprows=1)
+    pitch = data[:, head.index("pitch_deg")]
+    t = data[:, 0]
+    assert np.all(np.abs(pitch[t < 1.0]) < 1e-6) and pitch[-1] > 1.0    # nose-up after step
+    assert (out / "states.png").stat().st_size > 1000
+    assert "step_pitch" in (out / "run.json").read_text()
+
+
+def test_gust_scenario_runs_with_sas(model):
+    from ductuav.dynamics import run_scenario
+    res = run_scenario(SCENARIOS / "gust_encounter.toml", model)
+    s = res.sim
+    assert s.finite and np.std(s.wind_b[:, 0]) > 0.5
+    assert np.max(np.abs(np.degrees(s.outputs["phi"]))) < 30.0      # held by the SAS

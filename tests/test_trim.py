@@ -1,0 +1,145 @@
+"""Trim (Newton, IPOPT, continuation) and the ``trim`` CLI, on the notional table of
+test_dynamics (physically signed, not the D1A's numbers)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+from test_dynamics import notional_table_path
+
+from ductuav.dynamics import find_trim, load_flight_model, optimise_trim, trim_sweep
+from ductuav.dynamics.rigid_body import quat_from_euler
+from ductuav.errors import ConfigError, ConvergenceError
+
+
+@pytest.fixture(scope="session")
+def table_path(tmp_path_factory):
+    return notional_table_path(tmp_path_factory.mktemp("aero"))
+
+
+@pytest.fixture(scope="session")
+def model(table_path):
+    return load_flight_model(table_path)
+
+
+CASES = [(0.0, 0.0, 0.0), (8.0, 0.0, 0.0), (5.0, np.radians(6.0), 0.0),
+         (5.0, 0.0, np.radians(25.0)), (4.0, np.radians(-5.0), np.radians(-15.0))]
+
+
+@pytest.mark.parametrize("speed,climb,turn", CASES)
+def test_trimmed_state_is_steady(model, speed, climb, turn):
+    t = find_trim(model, speed, climb, turn)
+    assert t.converged and t.residual < 1e-8
+    xd = model.xdot(t.state, t.control)
+    g = model.g
+    assert np.max(np.abs(xd[7:10])) / g < 1e-8          # body accelerations
+    assert np.max(np.abs(xd[10:13])) < 1e-8             # angular accelerations [rad/s^2]
+    assert np.max(np.abs(xd[13:15])) * model.tau_m / model.omega_max < 1e-8   # motors
+    assert abs(t.state[8]) < 1e-8 * max(speed, 1.0)     # no sideslip
+    # kinematics: the velocity is the prescribed one, the attitude turns at the turn rate only
+    v_n = speed * np.array([np.cos(climb) * np.cos(t.track), np.cos(climb) * np.sin(t.track),
+                            -np.sin(climb)])
+    assert np.allclose(xd[0:3], v_n, atol=1e-10)
+    dq_dpsi = np.asarray(_dq_dpsi(t.phi, t.theta)).ravel()
+    assert np.allclose(xd[3:7], dq_dpsi * turn, atol=1e-10)
+    assert t.to_dict()["theta_deg"] == pytest.approx(np.degrees(t.theta))
+
+
+def _dq_dpsi(phi, theta):
+    s = ca.SX.sym("s")
+    return ca.Function("d", [s], [ca.jacobian(quat_from_euler(phi, theta, s), s)])(0.0)
+
+
+def test_forward_flight_is_nose_down_and_costs_more(model):
+    h = find_trim(model, 0.0)
+    f = find_trim(model, 10.0, guess=h)
+    assert f.theta < -np.radians(5) and f.rpm_aft > f.rpm_front
+    assert f.power_W > h.power_W
+    assert abs(h.rpm_front - h.rpm_aft) < 1e-6          # symmetric notional table
+
+
+def test_failed_trim_raises_with_residuals(model):
+    with pytest.raises(ConvergenceError) as ei:
+        find_trim(model, 40.0, np.radians(60.0))
+    msg = str(ei.value)
+    for name in ("du/dt / g", "dq/dt", "sideslip", "last iterate", "omega_cmd_front"):
+        assert name in msg
+    assert ei.value.result is not None and not ei.value.result.converged
+
+
+def test_sweep_continuation_and_stop_report(model):
+    ok = trim_sweep(model, np.arange(0.0, 6.01, 1.0))
+    assert ok.complete and len(ok.results) == 7
+    assert all(r.residual < 1e-8 for r in ok.results)
+    bad = trim_sweep(model, np.arange(0.0, 30.01, 3.0))
+    assert not bad.complete and bad.failed_speed is not None
+    assert bad.results[-1].speed < bad.failed_speed
+    assert "sweep stopped at V" in bad.error and "RPM limit" in bad.error
+
+
+def test_optimised_trim_saves_power_with_the_tilt(model):
+    newton = find_trim(model, 8.0)
+    opt = optimise_trim(model, 8.0)
+    assert opt.converged and opt.residual < 1e-8 and opt.method == "ipopt+newton"
+    assert opt.power_W <= newton.power_W + 1e-6
+    assert abs(opt.tilt) <= model.effectors.tilt_limit + 1e-9
+    xd = model.xdot(opt.state, opt.control)
+    assert np.max(np.abs(xd[7:13])) < 1e-8
+
+
+def _parser():
+    from ductuav.dynamics.cli import add_simulate_parser, add_trim_parser
+    p = argparse.ArgumentParser(prog="ductuav")
+    sub = p.add_subparsers(dest="command", required=True)
+    add_trim_parser(sub)
+    add_simulate_parser(sub)
+    return p
+
+
+def test_cli_trim_json(table_path, capsys):
+    args = _parser().parse_args(["trim", "--speed", "6", "--climb-deg", "2", "--table",
+                                 str(table_path), "--json"])
+    assert args.func(args) == 0
+    d = json.loads(capsys.readouterr().out)
+    for k in ("theta_deg", "rpm_front", "rpm_aft", "power_W", "residual", "converged"):
+        assert k in d
+    assert d["converged"] and d["residual"] < 1e-8
+
+
+def test_cli_sweep_writes_csv_and_png(table_path, tmp_path, capsys):
+    args = _parser().parse_args(["trim", "--sweep", "0:4:2", "--table", str(table_path),
+                                 "--out", str(tmp_path / "sw")])
+    assert args.func(args) == 0
+    csv = (tmp_path / "sw" / "trim_sweep.csv").read_text().splitlines()
+    head = csv[0].split(",")
+    assert {"speed_m_s", "theta_deg", "rpm_front", "power_W", "vane_common_deg"} <= set(head)
+    assert len(csv) == 4
+    assert (tmp_path / "sw" / "trim_sweep.png").stat().st_size > 1000
+
+
+def test_default_table_path_is_clear():
+    from ductuav.dynamics.vehicle_model import default_table_path
+    try:
+        p = default_table_path()
+    except ConfigError as exc:
+        assert "d1a_default.nc" in str(exc) and "--table" in str(exc)
+    else:
+        assert p.is_file()
+
+
+def test_default_table_hover_if_present():
+    """On the real table (when built): hover trims, inside the motor limits."""
+    from ductuav.dynamics.vehicle_model import default_table_path
+    try:
+        p = default_table_path()
+    except ConfigError:
+        pytest.skip("no aero_tables/d1a_default.nc yet")
+    m = load_flight_model(p)
+    t = find_trim(m, 0.0)
+    assert t.converged and t.residual < 1e-8
+    lo, hi = m.vehicle.motor.rpm_min, m.vehicle.motor.rpm_max
+    assert lo < t.rpm_front < hi and lo < t.rpm_aft < hi
