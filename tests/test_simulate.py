@@ -168,3 +168,32 @@ def test_gust_scenario_runs_with_sas(model):
     s = res.sim
     assert s.finite and np.std(s.wind_b[:, 0]) > 0.5
     assert np.max(np.abs(np.degrees(s.outputs["phi"]))) < 30.0      # held by the SAS
+
+
+def test_cli_simulate_rerun_logs_the_simulated_thrust(table_path, tmp_path):
+    """--rerun save: the recording holds the simulator's fan force at the same instant and
+    table disk fields on the disks."""
+    from rerun.chunk import RrdReader
+
+    out = tmp_path / "run"
+    args = _parser().parse_args(["simulate", str(SCENARIOS / "step_pitch.toml"), "--out",
+                                 str(out), "--table", str(table_path), "--no-jit",
+                                 "--no-plots", "--rerun", "save"])
+    assert args.func(args) == 0
+    data = np.genfromtxt(out / "results.csv", delimiter=",", names=True)
+    i = int(np.argmin(np.abs(data["time_s"] - 2.0)))
+    fz = data["Fz_front_N"][i]
+    force, disk = None, False
+    for chunk in RrdReader(str(out / "flight.rrd")).stream().to_chunks():
+        path = str(chunk.entity_path)
+        if path.endswith("fan_front/force") and not chunk.is_static:
+            force = chunk.to_record_batch().to_pydict()
+        disk |= path.endswith("fan_front/hub/disk_inflow") and not chunk.is_static
+    times = np.array([t.total_seconds() for t in force["time"]])
+    j = int(np.argmin(np.abs(times - data["time_s"][i])))
+    vec = np.sum(np.array(force["Arrows3D:vectors"][j]), axis=0)
+    assert vec[2] < 0 < fz * -1
+    scale = vec[2] / fz
+    assert scale == pytest.approx(0.02, rel=1e-5)           # log_flight's force_scale
+    assert vec[0] == pytest.approx(data["Fx_front_N"][i] * scale, abs=1e-5)
+    assert disk

@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -143,8 +144,22 @@ def cmd_simulate(args) -> int:
     print(f"{sc.name}: {s.t[-1]:g} s at dt {s.dt:g} s ({'JIT' if s.jit else 'interpreted'}); "
           f"final pitch {np.degrees(s.outputs['theta'][-1]):.2f} deg, height "
           f"{-s.x[-1, 2]:.2f} m, airspeed {s.outputs['airspeed'][-1]:.2f} m/s")
+    if args.rerun:
+        from ..viz.flight import record_from_sim, write_rerun
+        rrd = Path(args.rrd or Path(args.out) / "flight.rrd") if args.rerun == "save" else None
+        write_rerun(record_from_sim(s.columns(), model.vehicle, model.table), model.vehicle,
+                    args.rerun, rrd)
+        if rrd:
+            files = [*files, rrd]
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def add_rerun_options(sp) -> None:
+    """``--rerun spawn|connect|save [--rrd FILE]``: replay the flight in rerun after the run."""
+    sp.add_argument("--rerun", choices=("spawn", "connect", "save"),
+                    help="log the flight to rerun (save writes OUT/flight.rrd or --rrd)")
+    sp.add_argument("--rrd", help="recording file for --rerun save")
 
 
 def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
@@ -157,5 +172,6 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--jit", action=argparse.BooleanOptionalAction, default=True,
                     help="compile the RK4 step with gcc (falls back with a warning)")
     sp.add_argument("--no-plots", action="store_true")
+    add_rerun_options(sp)
     sp.set_defaults(func=cmd_simulate)
     return sp

@@ -242,6 +242,9 @@ class SimResult:
                 "gust_v_m_s": self.wind_b[:, 1], "gust_w_m_s": self.wind_b[:, 2],
                 "climb_rate_m_s": -np.gradient(x[:, 2], self.t) if len(self.t) > 1
                 else np.zeros(1)}
+        for owner in ("front", "aft", "body"):
+            for c in "xyz":
+                cols[f"F{c}_{owner}_N"] = o[f"F{c}_{owner}"]
         return cols
 
 

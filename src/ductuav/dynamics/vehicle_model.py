@@ -141,7 +141,9 @@ class FlightModel:
     OUTPUT_NAMES: tuple[str, ...] = (
         "phi", "theta", "psi", "airspeed", "alpha", "power_front", "power_aft", "power",
         "thrust_front", "thrust_aft", "vane_front", "vane_aft", "tilt", "omega_c_front",
-        "omega_c_aft", "Fx", "Fy", "Fz", "Mx", "My", "Mz", "torque_front", "torque_aft")
+        "omega_c_aft", "Fx", "Fy", "Fz", "Mx", "My", "Mz", "torque_front", "torque_aft",
+        "Fx_front", "Fy_front", "Fz_front", "Fx_aft", "Fy_aft", "Fz_aft",
+        "Fx_body", "Fy_body", "Fz_body")
 
     def __init__(self, vehicle, table, *, effectors: Effectors | None = None, rho=None,
                  g: float = G0, k_q: float = 1.0, rpm_sharpness: float = 20.0):
@@ -208,6 +210,7 @@ class FlightModel:
 
         F = ca.DM.zeros(3)
         M = ca.DM.zeros(3)
+        F_aero_body = ca.DM.zeros(3)   # ducts + fuselage, for display
         out = {}
         power = 0.0
         for i, fan in enumerate(("front", "aft")):
@@ -237,6 +240,10 @@ class FlightModel:
             out[f"torque_{fan}"] = L[f"{fan}_torque"]
             out[f"thrust_{fan}"] = thrust
             out[f"vane_{fan}"] = d
+            F_rotor = ca.mtimes(C_bh, Ff)
+            for j, c in enumerate("xyz"):
+                out[f"F{c}_{fan}"] = F_rotor[j]
+            F_aero_body = F_aero_body + ca.mtimes(C_bh, Fd)
             power = power + L[f"{fan}_power"]
         va0 = v_air(np.zeros(3))
         L0 = tab.loads(va0[0], va0[2], om_f, om_a, rho=self.rho)
@@ -244,6 +251,9 @@ class FlightModel:
         Mb = ca.vertcat(*(L0[f"body_{s}"] for s in ("Mx", "My", "Mz")))
         F = F + Fb
         M = M + Mb - cross(cg, Fb)
+        F_aero_body = F_aero_body + Fb
+        for j, c in enumerate("xyz"):
+            out[f"F{c}_body"] = F_aero_body[j]
         out.update(power=power, tilt=tilt, airspeed=L0["V"], alpha=L0["alpha"])
         return F, M, out
 

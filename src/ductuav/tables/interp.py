@@ -171,6 +171,24 @@ class AeroTable:
         c = self.coefficient_array(mu, alpha, k)
         return {name: c[..., i] for i, name in enumerate(self.channels)}
 
+    def disk_fields(self, mu, alpha, k, omega_front) -> tuple[np.ndarray, np.ndarray]:
+        """Per-fan disk fields at points (n,): inflow speed [m/s] and blade AoA [rad], each
+        (n, nfan, nr, npsi), multilinear in (mu, alpha, k) (inputs clamped to the box; display
+        only, so no smoothness is needed)."""
+        from scipy.interpolate import RegularGridInterpolator
+
+        pts = np.stack(np.broadcast_arrays(np.atleast_1d(mu), np.atleast_1d(alpha),
+                                           np.atleast_1d(k)), axis=-1).astype(float)
+        lo, hi = self.box[:, 0], self.box[:, 1]
+        pts = np.clip(pts, lo, hi)
+        out = []
+        for field_name in ("inflow_speed", "blade_alpha"):
+            vals = np.stack([self.disk[f"{f}_{field_name}"] for f in self.fan_names], axis=3)
+            itp = RegularGridInterpolator((self.mu, self.alpha, self.k), vals.astype(float))
+            out.append(itp(pts))
+        speed = out[0] * (np.asarray(omega_front, float).reshape(-1, 1, 1, 1) * self.radius)
+        return speed, out[1]
+
     # --- dimensional loads ----------------------------------------------------------------
     def loads(self, u, w, omega_front, omega_aft, rho=None) -> dict:
         """Dimensional loads from the body-axis velocity and the fan speeds.
