@@ -199,6 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_tables_parser(sub)
     add_trim_parser(sub)
     add_simulate_parser(sub)
+    from .report import add_report_parser
+    add_report_parser(sub)
 
     sp = sub.add_parser("demo", help="the main job on the shipped data")
     sp.add_argument("--vehicle")

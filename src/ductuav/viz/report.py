@@ -238,11 +238,11 @@ def plot_validation_bars(path, rows: Sequence[Mapping], *, title: str = "") -> P
         a.grid(axis="y", alpha=0.3)
         a.margins(y=0.15)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for _, _, c in _SOURCES]
-    fig.legend(handles, [s[1] for s in _SOURCES], loc="upper center", ncol=3, fontsize=9,
-               bbox_to_anchor=(0.5, 1.0))
+    fig.legend(handles, [s[1] for s in _SOURCES], loc="lower center", ncol=3, fontsize=9,
+               bbox_to_anchor=(0.5, 0.0))
     if title:
-        fig.suptitle(title, y=0.94, fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.92))
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return _save(fig, path)
 
 

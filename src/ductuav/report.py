@@ -1,0 +1,200 @@
+"""``ductuav report``: validation and flight plots (PNG) with a Markdown summary.
+
+Everything is computed from the shipped data: the rotor model (the thesis's Table 5-1
+procedure), the aero table (hover lift vs RPM, lift and drag vs tunnel speed, disk fields),
+optionally two coupled solves on the "test" grid for the flow slices, the trim sweep on the
+table, and a transition flight if one is passed in. Measured values are targets, never inputs.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .viz import report as fig
+
+EXP_HOVER = ((6000.0, 13.75), (10000.0, 35.6))   # thesis Fig. 3-4 / sec. 5.3.2 [N]
+THESIS_COUPLED_HOVER_6000 = 13.17                 # thesis sec. 5.3.2 [N]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def table_lift_drag(table, rpm: float, speeds, aoa: float = 0.0):
+    """Lift (+up) and net drag [N] of the whole vehicle from the table at equal fan RPM."""
+    from .coupling.result import lift_drag
+
+    om = rpm * np.pi / 30.0
+    out = []
+    for V in np.atleast_1d(speeds):
+        L = table.loads(V * np.cos(aoa), V * np.sin(aoa), om, om)
+        out.append(lift_drag(np.array([float(L["Fx"]), float(L["Fy"]), float(L["Fz"])]), aoa))
+    return np.array(out).T
+
+
+def table_5_1(vehicle) -> list[dict]:
+    from .rotor.bet import BladeDisk
+    from .rotor.disk import disk_grid
+    from .rotor.propeller import bet_with_bemt_inflow
+
+    r = vehicle.rotor
+    disk = BladeDisk.build(r, disk_grid(r.hub_radius, r.radius))
+    om = 6000 * np.pi / 30
+    t0 = bet_with_bemt_inflow(disk, om, tip_loss=False)[1].thrust
+    t1 = bet_with_bemt_inflow(disk, om, tip_loss=True)[1].thrust
+    rows = [
+        {"label": "BET, no tip loss", "ours": float(t0), "thesis": 5.46, "experiment": 4.99,
+         "unit": "N"},
+        {"label": "BET, tip loss", "ours": float(t1), "thesis": 5.04, "experiment": 4.99,
+         "unit": "N"},
+    ]
+    # "experiment": the thesis's rotor-thrust estimate from the measured hover lift (4.47-5.5 N,
+    # mean 4.99 N for a 27.5 % duct share)
+    return rows
+
+
+def plot_hover_and_tunnel(out: Path, table) -> tuple[Path, Path, dict]:
+    plt = _plt()
+    rpm = np.linspace(3000, 10000, 29)
+    lift = np.array([table_lift_drag(table, x, [0.0])[0][0] for x in rpm])
+    f, ax = plt.subplots(figsize=(6, 4.2))
+    ax.plot(rpm, lift, label="ductuav (aero table)")
+    ax.plot(*zip(*EXP_HOVER, strict=True), "ks", label="experiment (thesis Fig. 3-4)")
+    ax.plot([6000], [THESIS_COUPLED_HOVER_6000], "r^", label="thesis coupled BET-CFD")
+    ax.set_xlabel("fan speed [RPM]")
+    ax.set_ylabel("hover lift, both fans [N]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    f.tight_layout()
+    p1 = out / "hover_lift_vs_rpm.png"
+    f.savefig(p1, dpi=110)
+    plt.close(f)
+    V = np.linspace(0.0, 20.0, 41)
+    f, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for rpm_i, c in ((6000, "C0"), (8000, "C1")):
+        L, D = table_lift_drag(table, rpm_i, V)
+        ax[0].plot(V, L, c, label=f"{rpm_i} RPM")
+        ax[1].plot(V, D, c, label=f"{rpm_i} RPM")
+    ax[0].plot([0], [13.75], "ks", label="experiment, hover 6000 RPM")
+    for a, yl in zip(ax, ("total lift [N]", "net drag [N]"), strict=True):
+        a.set_xlabel("tunnel speed [m/s] (AoA 0)")
+        a.set_ylabel(yl)
+        a.grid(alpha=0.3)
+        a.legend()
+    f.suptitle("Lift and drag vs tunnel speed (thesis Fig. 3-11 conditions; its curves are "
+               "not in the surviving text)", fontsize=9)
+    f.tight_layout()
+    p2 = out / "lift_drag_vs_speed.png"
+    f.savefig(p2, dpi=110)
+    plt.close(f)
+    l6, l10 = (table_lift_drag(table, x, [0.0])[0][0] for x in (6000, 10000))
+    return p1, p2, {"hover_lift_6000_N": l6, "hover_lift_10000_N": l10}
+
+
+def plot_table_disks(out: Path, table, vehicle) -> Path:
+    from .rotor.disk import disk_grid
+
+    r = vehicle.rotor
+    nr, npsi = next(iter(table.disk.values())).shape[-2:]
+    grid = disk_grid(r.hub_radius, r.radius, nr, npsi)
+    om = 6000 * np.pi / 30
+    mu = 10.7 / (om * r.radius)
+    s, a = table.disk_fields(mu, 0.0, 1.0, om)
+    return fig.plot_disk_fields(out / "disk_fields_10p7ms.png", grid, s[0], a[0],
+                                [f"{f.name} fan, 6000 RPM, 10.7 m/s" for f in vehicle.fans],
+                                spins=[f.spin for f in vehicle.fans])
+
+
+def flow_slices(out: Path, vehicle) -> list[Path]:
+    """Two coupled solves on the 'test' grid (30 mm): hover and 10.7 m/s at 6000 RPM."""
+    from .coupling.case import CaseSettings, solve_case
+
+    paths = []
+    for V in (0.0, 10.7):
+        res, _ = solve_case(vehicle, 6000, 6000, V, 0.0,
+                            CaseSettings.for_grid("test", max_updates=80))
+        tag = "hover" if V == 0 else f"{V:g}ms".replace(".", "p")
+        paths.append(fig.plot_flow_slices(out / f"flow_slices_{tag}.png", res.slices))
+    return paths
+
+
+def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
+                 transition=None, sweep=None) -> Path:
+    """Write the PNGs and ``summary.md`` into ``out_dir``; returns the summary path.
+
+    transition: an object with ``columns()`` (simulator-style) for the history plot;
+    sweep: a TrimSweep (ductuav.dynamics.trim) for the trim curves.
+    """
+    from .dynamics.vehicle_model import default_table_path
+    from .tables import load_table
+    from .vehicle import load_vehicle
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    vehicle = vehicle or load_vehicle()
+    table = table or load_table(default_table_path())
+    sections: list[tuple[str, object]] = []
+    rows = table_5_1(vehicle)
+    sections.append(("Thesis Table 5-1: BET hover thrust per fan, 6000 RPM", rows))
+    sections.append(("Table 5-1 chart",
+                     fig.plot_validation_bars(out / "table_5_1.png", rows,
+                                              title="Table 5-1 procedure")))
+    p1, p2, hov = plot_hover_and_tunnel(out, table)
+    sections.append(("Hover lift vs RPM (aero table)", [
+        {"RPM": 6000, "ours_N": hov["hover_lift_6000_N"], "experiment_N": 13.75,
+         "error": hov["hover_lift_6000_N"] / 13.75 - 1},
+        {"RPM": 10000, "ours_N": hov["hover_lift_10000_N"], "experiment_N": 35.6,
+         "error": hov["hover_lift_10000_N"] / 35.6 - 1}]))
+    sections.append(("Hover lift chart", p1))
+    sections.append(("Lift and drag vs tunnel speed", p2))
+    sections.append(("Disk fields at 10.7 m/s (table; thesis Figs. 5-8, 5-9)",
+                     plot_table_disks(out, table, vehicle)))
+    val = Path("docs/validation_coupled.json")
+    if val.exists():
+        data = json.loads(val.read_text())
+        keys = [k for k in data if k.startswith("4412")]
+        sections.append(("Airfoil sensitivity (scripts/validate_coupled.py)", [
+            {"case": k, "lift_N": data[k]["lift_N"],
+             "GOE 527 blend lift_N": data.get(f"bet|6000|{k.split('|')[1]}", {}).get("lift_N")}
+            for k in keys] or "no NACA 4412 cases in docs/validation_coupled.json"))
+    else:
+        sections.append(("Airfoil sensitivity", "Run `python scripts/validate_coupled.py` "
+                         "to add the NACA 4412 vs GOE 527 comparison (coupled solves)."))
+    if flow:
+        for p in flow_slices(out, vehicle):
+            sections.append((f"Flow slices: {p.stem}", p))
+    if sweep is not None:
+        from .dynamics.scenario import write_sweep
+        files = write_sweep(sweep, out / "trim", plots=True)
+        pngs = [f for f in files if str(f).endswith(".png")]
+        sections.append(("Trim sweep", pngs[0] if pngs else "no plot"))
+    if transition is not None:
+        from .viz.record import record_from_columns
+        rec = record_from_columns(transition.columns(), vehicle)
+        sections.append(("Transition", fig.plot_time_histories(out / "transition.png", rec,
+                                                               title="hover to cruise")))
+    return fig.write_markdown_summary(out / "summary.md", sections,
+                                      title="ductuav report: D1A validation and flight")
+
+
+def add_report_parser(sub) -> None:
+    sp = sub.add_parser("report", help="validation and flight plots + summary.md")
+    sp.add_argument("--out", default="report")
+    sp.add_argument("--table", help="aero table (default: the shipped one)")
+    sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
+    sp.set_defaults(func=cmd_report)
+
+
+def cmd_report(args) -> int:
+    from .tables import load_table
+    table = load_table(args.table) if args.table else None
+    path = build_report(args.out, table=table, flow=not args.no_flow)
+    print(f"wrote {path}")
+    return 0
