@@ -331,7 +331,7 @@ def test_wrong_schema(tmp_path):
 # --- spec -------------------------------------------------------------------------------------
 def test_builtin_specs():
     d = load_spec("default")
-    assert d.n_cases == 3 + 5 * 9 * 3 == 138
+    assert d.n_cases == 4 + 5 * 9 * 4 == 184
     assert load_spec("tiny").n_cases == 8 and all(n >= 2 for n in load_spec("tiny").shape)
     assert d.mu[-1] * 7000 * np.pi / 30 * 0.119 == pytest.approx(26.2, abs=0.1)
 

@@ -103,16 +103,17 @@ def _make(name, mu, alpha_deg, k, rpm=DEFAULT_REFERENCE_RPM) -> TableSpec:
                      tuple(float(x) for x in k), float(rpm))
 
 
-#: Bundled specs. "default": 3 + 5 * 9 * 3 = 138 cases (see aero_tables/README.md): alpha
-#: denser on the negative side (nose-down forward flight and climb), k spans aft/front thrust
-#: 0.74-1.30 (thrust ~ RPM^1.86), enough for pitch trim.
+#: Bundled specs. "default": 4 + 5 * 9 * 4 = 184 cases (see aero_tables/README.md): alpha
+#: denser on the negative side (nose-down forward flight and climb); k reaches 1.5 because the
+#: edgewise nose-up pitching moment needs the aft fan well above the front one (a first table
+#: with k <= 1.15 ran out of pitch trim at 6 m/s).
 BUILTIN_SPECS: dict[str, TableSpec] = {
     "tiny": _make("tiny", [0.0, 0.1], [-20.0, 0.0, 20.0], [0.9, 1.1]),
     "default": _make(
         "default",
         [0.0, 0.05, 0.10, 0.15, 0.20, 0.30],
         [-90.0, -50.0, -30.0, -20.0, -10.0, 0.0, 10.0, 30.0, 90.0],
-        [0.85, 1.0, 1.15],
+        [0.8, 1.0, 1.25, 1.5],
     ),
 }
 
