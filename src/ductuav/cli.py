@@ -1,4 +1,6 @@
-"""Command line: ``ductuav rotor|propeller|polar|solve|demo``. Thin I/O at the edge.
+"""Command line: ``ductuav rotor|propeller|polar|solve|tables|trim|simulate|optimize|report|demo``.
+
+Thin I/O at the edge.
 
 Units at this edge: RPM, degrees and m/s, named in the options.
 """
@@ -126,28 +128,6 @@ def cmd_solve(args) -> int:
     return 0
 
 
-def cmd_demo(args) -> int:
-    from .rotor.bet import BladeDisk
-    from .rotor.disk import disk_grid
-    from .rotor.propeller import bet_with_bemt_inflow, propeller_sweep
-    from .vehicle import load_vehicle
-    v = load_vehicle(args.vehicle)
-    r = v.rotor
-    disk = BladeDisk.build(r, disk_grid(r.hub_radius, r.radius))
-    om = 6000 * np.pi / 30
-    _, t0 = bet_with_bemt_inflow(disk, om, tip_loss=False)
-    _, t1 = bet_with_bemt_inflow(disk, om, tip_loss=True)
-    print(f"vehicle: {v.name} ({v.source})")
-    print("Thesis Table 5-1 procedure, 6000 RPM hover, rotor thrust per fan:")
-    print(f"  BET without tip loss {t0.thrust:6.3f} N   (thesis 5.46 N; estimate 4.47-5.5 N)")
-    print(f"  BET with tip loss    {t1.thrust:6.3f} N   (thesis 5.04 N)")
-    print("Isolated propeller at 6000 RPM:")
-    print(f"{'J':>6s} {'CT':>8s} {'CP':>8s} {'eta':>6s}")
-    for p in propeller_sweep(r, 6000, np.arange(0.0, 0.81, 0.2)):
-        print(f"{p.J:6.2f} {p.CT:8.4f} {p.CP:8.4f} {p.eta:6.3f}")
-    return 0
-
-
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ductuav", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -199,12 +179,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_tables_parser(sub)
     add_trim_parser(sub)
     add_simulate_parser(sub)
+    from .ocp.cli import add_optimize_parser
+    add_optimize_parser(sub)
     from .report import add_report_parser
     add_report_parser(sub)
 
-    sp = sub.add_parser("demo", help="the main job on the shipped data")
-    sp.add_argument("--vehicle")
-    sp.set_defaults(func=cmd_demo)
+    from .demo import add_demo_parser
+    add_demo_parser(sub)
     return p
 
 

@@ -1,0 +1,86 @@
+"""``ductuav demo``: the main job on the shipped data, in a few minutes on 2 cores.
+
+Trims the speed sweep on the shipped aero table, optimises the hover-to-cruise transition
+(minimum energy, casadi/IPOPT), re-simulates it open loop on the full 6-DOF model, writes the
+report plots and a rerun ``.rrd`` replay, and prints a short summary.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def run_demo(out_dir="ductuav_demo", *, speed: float = 8.0, intervals: int = 60,
+             flow: bool = True, table_path=None) -> dict:
+    from .dynamics.scenario import write_sweep
+    from .dynamics.trim import trim_sweep
+    from .dynamics.vehicle_model import load_flight_model
+    from .ocp.config import TransitionProblem
+    from .ocp.transition import solve_transition, write_results
+    from .report import build_report
+    from .viz.flight import record_from_sim, write_rerun
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+
+    def say(msg):
+        print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", flush=True)
+
+    model = load_flight_model(table_path)
+    say(f"vehicle {model.vehicle.name}; table {model.table.source}")
+    sweep = trim_sweep(model, np.arange(0.0, 25.01, 1.0))
+    write_sweep(sweep, out / "trim", model, plots=True)
+    v_max = sweep.results[-1].speed
+    hover = sweep.results[0]
+    say(f"trim sweep: hover {hover.rpm_front:.0f}/{hover.rpm_aft:.0f} RPM, {hover.power_W:.0f} W;"
+        f" trimmed up to {v_max:.1f} m/s" + ("" if sweep.complete else f" ({sweep.error[:80]})"))
+    target = min(speed, v_max)
+    problem = TransitionProblem(name="demo_transition", speed_start=0.0, speed_end=target,
+                                intervals=intervals)
+    res = solve_transition(model, problem, raise_on_failure=False)
+    write_results(res, out / "transition", model, plots=True)
+    say(f"transition 0 -> {target:g} m/s: converged {res.converged}, {res.final_time_s:.2f} s, "
+        f"{res.energy_J:.0f} J (naive schedule {res.naive.get('energy_J', float('nan')):.0f} J),"
+        f" IPOPT {res.iterations} it in {res.solve_s:.1f} s")
+    rrd = out / "transition.rrd"
+    if res.resim is not None:
+        record = record_from_sim(res.resim.columns(), model.vehicle, model.table)
+        write_rerun(record, model.vehicle, "save", rrd)
+        say(f"rerun replay: {rrd} (open with `rerun {rrd}`)")
+    summary_md = build_report(out / "report", vehicle=model.vehicle, table=model.table,
+                              flow=flow, transition=res.resim, sweep=sweep)
+    say(f"report: {summary_md}")
+    summary = {"hover_rpm_front": hover.rpm_front, "hover_rpm_aft": hover.rpm_aft,
+               "hover_power_W": hover.power_W, "max_trimmed_speed_m_s": v_max,
+               "transition": res.summary(), "rrd": str(rrd), "report": str(summary_md),
+               "wall_s": time.perf_counter() - t0}
+    (out / "demo.json").write_text(json.dumps(summary, indent=1, default=float))
+    return summary
+
+
+def add_demo_parser(sub) -> None:
+    sp = sub.add_parser("demo", help="the main job on the shipped data (trim, OCP, replay, "
+                                     "report)")
+    sp.add_argument("--out", default="ductuav_demo")
+    sp.add_argument("--speed", type=float, default=8.0, help="cruise speed [m/s]")
+    sp.add_argument("--intervals", type=int, default=60)
+    sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
+    sp.add_argument("--table", help="aero table (default: the shipped one)")
+    sp.set_defaults(func=cmd_demo)
+
+
+def cmd_demo(args) -> int:
+    s = run_demo(args.out, speed=args.speed, intervals=args.intervals, flow=not args.no_flow,
+                 table_path=args.table)
+    tr = s["transition"]
+    print(f"\nD1A demo done in {s['wall_s']:.0f} s: hover {s['hover_rpm_front']:.0f} RPM, "
+          f"trimmed to {s['max_trimmed_speed_m_s']:.0f} m/s; transition "
+          f"{'converged' if tr['converged'] else 'NOT converged'} in {tr['final_time_s']:.1f} s "
+          f"using {tr['energy_J']:.0f} J. Outputs in {args.out}/", file=sys.stdout)
+    return 0 if tr["converged"] else 1

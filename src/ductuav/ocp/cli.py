@@ -1,0 +1,99 @@
+"""``ductuav optimize``: solve a transition problem file, re-simulate, write CSV/JSON/PNG.
+
+Registration (in :func:`ductuav.cli.build_parser`)::
+
+    from .ocp.cli import add_optimize_parser
+    add_optimize_parser(sub)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+
+def _intervals(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 4 <= n <= 2000:
+        raise argparse.ArgumentTypeError(f"{n} is outside [4, 2000]")
+    return n
+
+
+def _clean(o):
+    if isinstance(o, dict):
+        return {str(k): _clean(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_clean(v) for v in o]
+    if isinstance(o, float | np.floating):
+        return float(o) if math.isfinite(o) else None
+    if isinstance(o, np.generic):
+        return o.item()
+    return o
+
+
+def cmd_optimize(args) -> int:
+    from ..dynamics.vehicle_model import load_flight_model
+    from ..errors import ConvergenceError
+    from .config import load_problem
+    from .transition import solve_transition, write_results
+    prob = load_problem(args.problem)
+    if args.intervals is not None:
+        prob = prob.with_intervals(args.intervals)
+    model = load_flight_model(args.table or prob.table, args.vehicle)
+    failed = None
+    try:
+        res = solve_transition(model, prob, same_time=not args.no_same_time)
+    except ConvergenceError as exc:
+        from .transition import TransitionResult
+        if not isinstance(exc.result, TransitionResult):
+            raise                       # e.g. the initial-guess trim sweep failed
+        failed, res = exc, exc.result
+    files = write_results(res, args.out, model, plots=not args.no_plots)
+    s = res.summary()
+    if args.json:
+        print(json.dumps(_clean(s), indent=2))
+    else:
+        print(f"{prob.name}: {prob.speed_start:g} -> {prob.speed_end:g} m/s, {prob.objective}: "
+              f"{'converged' if res.converged else 'NOT converged'} ({res.status}) in "
+              f"{res.iterations} iterations, {res.solve_s:.2f} s; T = {res.final_time_s:.3f} s, "
+              f"energy {res.energy_J:.1f} J")
+        if res.deviation:
+            d = res.deviation
+            print(f"  re-simulation (6-DOF, open loop): max deviation position "
+                  f"{d['position_m']:.3f} m, speed {d['speed_m_s']:.3f} m/s, pitch "
+                  f"{d['pitch_deg']:.3f} deg, roll {d['roll_deg']:.3f} deg")
+        if res.naive:
+            n = res.naive
+            print(f"  naive (trim sweep, constant acceleration) over {n['final_time_s']:.2f} s: "
+                  f"{n['energy_J']:.1f} J; optimum at that time "
+                  f"{n.get('optimal_same_time_energy_J', float('nan')):.1f} J")
+        print("wrote " + ", ".join(str(f) for f in files))
+    if failed is not None:
+        print(f"ductuav: error: {failed}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("optimize", help="optimal hover <-> cruise transition (casadi "
+                                                "Opti + IPOPT), re-simulated on the 6-DOF model")
+    sp.add_argument("problem", help="problem file, e.g. scenarios/transition.toml")
+    sp.add_argument("--out", required=True, help="output folder (ocp.csv, resim.csv, run.json, "
+                                                 "PNG)")
+    sp.add_argument("--table", help="aero table (default: the problem's, then "
+                                    "aero_tables/d1a_default.nc)")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--intervals", type=_intervals, help="mesh intervals N (overrides the file)")
+    sp.add_argument("--no-same-time", action="store_true",
+                    help="skip the optimum at the naive schedule's final time (one solve)")
+    sp.add_argument("--no-plots", action="store_true")
+    sp.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sp.set_defaults(func=cmd_optimize)
+    return sp

@@ -1,0 +1,192 @@
+"""Transition OCP (casadi Opti + IPOPT, Radau collocation on the longitudinal subset), its
+re-simulation on the full 6-DOF model, the problem files and the ``optimize`` CLI, on the
+notional table of test_dynamics (physically signed, not the D1A's numbers).
+
+Tolerances (stated here, asserted below): the open-loop re-simulation of the optimal schedule
+(piecewise-constant controls, RK4 at dt / 4) stays within 0.1 m, 0.15 m/s and 0.5 deg pitch of
+the OCP's nodes over the whole horizon (the deliverable's bound is 0.5 m / 0.3 m/s / 2 deg;
+observed ~0.03 m / 0.06 m/s / 0.03 deg), roll/yaw (not in the OCP, held by the vane balance)
+within 3 deg; every path constraint holds on the re-simulated path within 1 cm altitude,
+0.1 deg pitch, 1 cm/s on the AoA cone and 1 % of the RPM-rate limit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_dynamics import notional_table_path
+
+from ductuav.dynamics import load_flight_model
+from ductuav.errors import ConfigError
+from ductuav.ocp import TransitionOCP, TransitionProblem, load_problem, solve_transition
+from ductuav.ocp.transition import resolve_limits, restrict_state
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+N_TEST = 30
+
+
+@pytest.fixture(scope="session")
+def table_path(tmp_path_factory):
+    return notional_table_path(tmp_path_factory.mktemp("aero"))
+
+
+@pytest.fixture(scope="session")
+def model(table_path):
+    return load_flight_model(table_path)
+
+
+@pytest.fixture(scope="module")
+def forward(model):
+    prob = load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST)
+    return solve_transition(model, prob)
+
+
+def test_derivatives_finite_at_exact_hover(model):
+    ocp = TransitionOCP(model, TransitionProblem(intervals=8))
+    x0 = ocp.x0
+    assert np.all(x0[3:6] == 0.0)                       # exact hover: u = w = q = 0
+    J = ocp.constraint_jacobian()
+    assert J.shape[0] > 0 and np.all(np.isfinite(J))
+    import casadi as ca
+    x, u = ca.SX.sym("x", 8), ca.SX.sym("u", 5)
+    out = ca.vertcat(*ocp.dyn.node(x, u))
+    jac = ca.Function("j", [x, u], [ca.jacobian(out, ca.vertcat(x, u))])
+    hes = ca.Function("h", [x, u], [ca.hessian(ca.sum1(out), ca.vertcat(x, u))[0]])
+    u0 = ocp.trim_start.control
+    assert np.all(np.isfinite(np.asarray(jac(x0, u0))))
+    assert np.all(np.isfinite(np.asarray(hes(x0, u0))))
+
+
+def test_forward_transition_converges_and_ends_in_cruise_trim(forward):
+    r = forward
+    assert r.converged and r.success and r.status == "Solve_Succeeded"
+    assert r.iterations > 0 and r.solve_s > 0
+    assert r.states.shape == (N_TEST + 1, 8) and r.controls.shape == (N_TEST, 5)
+    te = restrict_state(r.trim_end.state)
+    xf = r.states[-1]
+    assert xf[2] == pytest.approx(te[2], abs=1e-4)      # pitch of the 10 m/s trim
+    assert xf[3:5] == pytest.approx(te[3:5], abs=1e-4)  # body velocity
+    assert xf[6:8] == pytest.approx(te[6:8], rel=1e-5)  # fan speeds
+    assert max(abs(v) for v in r.final_residual.values()) < 1e-6
+    assert abs(r.states[-1, 1] - r.states[0, 1]) <= 2.0 + 1e-9
+    assert r.energy_J == pytest.approx(r.objective)
+    assert 0.5 <= r.final_time_s <= 30.0
+
+
+def test_resimulation_matches_and_respects_constraints(forward, model):
+    r = forward
+    d = r.deviation
+    assert r.within_tolerance
+    assert d["position_m"] < 0.1 and d["speed_m_s"] < 0.15 and d["pitch_deg"] < 0.5
+    assert d["roll_deg"] < 3.0 and d["yaw_deg"] < 3.0
+    assert r.resim.finite and r.resim.t[-1] == pytest.approx(r.final_time_s)
+    v = r.violations
+    lim = resolve_limits(model, r.problem)
+    assert v["altitude_band_m"] < 0.01 and v["pitch_deg"] < 0.1 and v["alpha_cone_m_s"] < 0.01
+    assert v["rpm_rate_rpm_per_s"] < 0.01 * lim.omega_rate_max * 30 / np.pi
+    assert v["rpm_cmd"] < 0.01 and v["power_W"] == 0.0 and v["vane_deg"] == 0.0
+    assert v["table_k"] == 0.0 and v["table_mu"] == 0.0
+
+
+def test_energy_below_naive_schedule(forward):
+    n = forward.naive
+    # the same final time: the optimum beats the trim sweep flown at constant acceleration
+    assert n["feasible"] and n["optimal_same_time_converged"]
+    assert n["optimal_same_time_energy_J"] < n["energy_J"]
+    assert n["saving_same_time_J"] > 0.02 * n["energy_J"]
+    # free final time: much cheaper still (hover power dominates)
+    assert forward.energy_J < n["optimal_same_time_energy_J"] < n["energy_J"]
+
+
+def test_back_transition_ends_in_hover(model):
+    prob = load_problem(SCENARIOS / "back_transition.toml").with_intervals(N_TEST)
+    r = solve_transition(model, prob, same_time=False)
+    assert r.converged
+    xf = r.states[-1]
+    assert np.hypot(xf[3], xf[4]) < 1e-6 and abs(xf[2]) < 1e-4 and abs(xf[5]) < 1e-6
+    xs = restrict_state(r.resim_states[-1])
+    assert np.hypot(xs[3], xs[4]) < 0.15 and abs(np.degrees(xs[2])) < 0.5
+    assert r.within_tolerance
+    assert r.violations["altitude_band_m"] < 0.01
+
+
+def test_time_objective_is_faster(model, forward):
+    prob = TransitionProblem(intervals=N_TEST, objective="time")
+    r = solve_transition(model, prob, check=False)
+    assert r.converged and r.objective == pytest.approx(r.final_time_s)
+    assert r.final_time_s <= forward.final_time_s + 1e-3
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    return p
+
+
+GOOD = """
+[problem]
+name = "x"
+[transition]
+speed_end_m_s = 10.0
+"""
+
+
+@pytest.mark.parametrize("extra,key", [
+    ("[mesh]\nintervals = 2\n", "mesh.intervals"),
+    ("[limits]\npitch_min_deg = 10.0\n", "limits.pitch_min_deg"),
+    ("[objective]\nkind = 'fuel'\n", "objective.kind"),
+    ("[objective]\nkind = 'mixed'\n", "objective.weight_time_W"),
+    ("[solver]\nmax_iters = 5\n", "solver.max_iters"),
+    ("[mesh]\nfinal_time_min_s = 5.0\nfinal_time_max_s = 2.0\n", "mesh.final_time_max_s"),
+    ("[limits]\ntilt = 'maybe'\n", "limits.tilt"),
+])
+def test_bad_problem_file_names_file_and_key(tmp_path, extra, key):
+    p = _write(tmp_path, GOOD + extra)
+    with pytest.raises(ConfigError) as e:
+        load_problem(p)
+    assert str(p) in str(e.value) and key in str(e.value)
+
+
+def test_bad_problem_missing_and_limits(tmp_path, model):
+    p = _write(tmp_path, "[problem]\nname = 'x'\n[transition]\nspeed_start_m_s = 0.0\n")
+    with pytest.raises(ConfigError, match="transition.speed_end_m_s"):
+        load_problem(p)
+    p = _write(tmp_path, GOOD + "[limits]\nrpm_max = 20000.0\n")
+    with pytest.raises(ConfigError, match="bad.toml.*limits.rpm"):
+        resolve_limits(model, load_problem(p))
+    with pytest.raises(ConfigError, match="intervals"):
+        load_problem(_write(tmp_path, GOOD)).with_intervals(1)
+
+
+def test_scenario_files_load():
+    a = load_problem(SCENARIOS / "transition.toml")
+    b = load_problem(SCENARIOS / "back_transition.toml")
+    assert (a.speed_start, a.speed_end) == (0.0, 10.0)
+    assert (b.speed_start, b.speed_end) == (10.0, 0.0)
+    assert a.objective == b.objective == "energy"
+
+
+def test_optimize_cli(tmp_path, table_path, capsys):
+    from ductuav.ocp.cli import add_optimize_parser
+    p = argparse.ArgumentParser()
+    add_optimize_parser(p.add_subparsers(dest="command", required=True))
+    out = tmp_path / "out"
+    args = p.parse_args(["optimize", str(SCENARIOS / "transition.toml"), "--out", str(out),
+                         "--table", str(table_path), "--intervals", "16", "--json",
+                         "--no-same-time"])
+    assert args.func(args) == 0
+    d = json.loads(capsys.readouterr().out)
+    for k in ("converged", "objective", "energy_J", "final_time_s", "solve_s", "iterations"):
+        assert k in d
+    assert d["converged"] and d["intervals"] == 16
+    for f in ("ocp.csv", "resim.csv", "run.json", "transition.png", "trajectory.png"):
+        assert (out / f).is_file()
+    header = (out / "ocp.csv").read_text().splitlines()[0].split(",")
+    for c in ("time_s", "north_m", "down_m", "pitch_deg", "rpm_front", "power_W", "energy_J"):
+        assert c in header
+    with pytest.raises(SystemExit):
+        p.parse_args(["optimize", "x.toml", "--out", "o", "--intervals", "2"])
