@@ -88,7 +88,11 @@ def test_jit_or_warned_fallback(model):
     assert np.allclose(X[-1, 7:13], 0.0, atol=1e-8)
 
 
-@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.toml")), ids=lambda p: p.stem)
+SIM_SCENARIOS = sorted(p for p in SCENARIOS.glob("*.toml")
+                       if 'schema = "ductuav.ocp/1"' not in p.read_text())  # OCP problems
+
+
+@pytest.mark.parametrize("path", SIM_SCENARIOS, ids=lambda p: p.stem)
 def test_shipped_scenarios_load(path):
     sc = load_scenario(path)
     assert sc.name == path.stem

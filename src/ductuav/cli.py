@@ -8,54 +8,11 @@ Units at this edge: RPM, degrees and m/s, named in the options.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 
 import numpy as np
 
-from .errors import DuctUAVError
-
-
-def _range(text: str) -> np.ndarray:
-    """'a:b:s' -> a, a+s, ..., b (inclusive)."""
-    try:
-        a, b, s = (float(x) for x in text.split(":"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP, got {text!r}") from None
-    if s <= 0 or b < a:
-        raise argparse.ArgumentTypeError(f"need STEP > 0 and STOP >= START, got {text!r}")
-    return np.arange(a, b + 0.5 * s, s)
-
-
-def _finite(lo: float, hi: float):
-    def parse(text: str) -> float:
-        try:
-            x = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-        if not math.isfinite(x) or not lo <= x <= hi:
-            raise argparse.ArgumentTypeError(f"{x:g} is outside the allowed range [{lo:g}, {hi:g}]")
-        return x
-    return parse
-
-
-def _json_clean(obj):
-    if isinstance(obj, dict):
-        return {k: _json_clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_json_clean(v) for v in obj]
-    if isinstance(obj, float | np.floating):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
-def print_json(obj) -> None:
-    print(json.dumps(_json_clean(obj), indent=2))
+from .cliutil import dumps_json, finite_float, float_range, run_command
 
 
 def _rotor_of(args):
@@ -71,7 +28,7 @@ def cmd_rotor(args) -> int:
     pt = propeller_point(rotor, args.rpm, args.speed, blades=args.blades,
                          tip_loss=args.tip_loss, tip_gap=args.tip_gap, swirl=not args.no_swirl)
     if args.json:
-        print_json(pt.to_json())
+        print(dumps_json(pt.to_json()))
     else:
         for k, v in pt.to_json().items():
             print(f"{k:>14s}  {v}")
@@ -84,7 +41,7 @@ def cmd_propeller(args) -> int:
     pts = propeller_sweep(rotor, args.rpm, args.j, blades=args.blades, tip_loss=args.tip_loss,
                           tip_gap=args.tip_gap)
     if args.json:
-        print_json([p.to_json() for p in pts])
+        print(dumps_json([p.to_json() for p in pts]))
         return 0
     print(f"{'J':>6s} {'CT':>8s} {'CP':>8s} {'eta':>6s} {'thrust_N':>9s} {'power_W':>8s}")
     for p in pts:
@@ -121,7 +78,7 @@ def cmd_solve(args) -> int:
     print(file=sys.stderr)
     out = res.summary()
     if args.json:
-        print_json(out)
+        print(dumps_json(out))
     else:
         for k, val in out.items():
             print(f"{k:>22s}  {val:.4g}" if isinstance(val, float) else f"{k:>22s}  {val}")
@@ -133,39 +90,40 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     def rotor_opts(sp):
-        sp.add_argument("--rpm", type=_finite(1.0, 1e5), default=6000.0)
+        sp.add_argument("--rpm", type=finite_float(1.0, 1e5), default=6000.0)
         sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
         sp.add_argument("--rotor", help="TOML file with a [rotor] table (vehicle schema)")
         sp.add_argument("--blades", type=int, choices=range(1, 13), metavar="N")
         sp.add_argument("--tip-loss", action=argparse.BooleanOptionalAction, default=True)
-        sp.add_argument("--tip-gap", type=_finite(0.0, 1.0),
+        sp.add_argument("--tip-gap", type=finite_float(0.0, 1.0),
                         help="tip clearance / R: blends the tip loss for a ducted rotor")
         sp.add_argument("--json", action="store_true")
 
     sp = sub.add_parser("rotor", help="isolated rotor by BEMT (hover or axial climb)")
     rotor_opts(sp)
-    sp.add_argument("--speed", type=_finite(0.0, 200.0), default=0.0, help="axial speed [m/s]")
+    sp.add_argument("--speed", type=finite_float(0.0, 200.0), default=0.0, help="axial speed [m/s]")
     sp.add_argument("--no-swirl", action="store_true")
     sp.set_defaults(func=cmd_rotor)
 
     sp = sub.add_parser("propeller", help="CT, CP, eta vs advance ratio J")
     rotor_opts(sp)
-    sp.add_argument("--j", type=_range, default=_range("0:1.0:0.1"), help="START:STOP:STEP")
+    sp.add_argument("--j", type=float_range, default=float_range("0:1.0:0.1"),
+                    help="START:STOP:STEP")
     sp.set_defaults(func=cmd_propeller)
 
     sp = sub.add_parser("polar", help="generate a polar CSV with NeuralFoil (extra 'polars')")
     sp.add_argument("--airfoil", required=True, help="e.g. goe527, naca4412")
     sp.add_argument("--out", required=True)
-    sp.add_argument("--reynolds", type=_finite(1e3, 1e8), default=7e4)
-    sp.add_argument("--n-crit", type=_finite(1.0, 15.0), default=9.0)
+    sp.add_argument("--reynolds", type=finite_float(1e3, 1e8), default=7e4)
+    sp.add_argument("--n-crit", type=finite_float(1.0, 15.0), default=9.0)
     sp.add_argument("--model-size", default="xxlarge")
     sp.set_defaults(func=cmd_polar)
 
     sp = sub.add_parser("solve", help="one coupled BET / momentum-source case")
-    sp.add_argument("--rpm", type=_finite(100.0, 15000.0), default=6000.0)
-    sp.add_argument("--rpm-aft", type=_finite(100.0, 15000.0))
-    sp.add_argument("--speed", type=_finite(0.0, 60.0), default=0.0, help="airspeed [m/s]")
-    sp.add_argument("--aoa", type=_finite(-90.0, 90.0), default=0.0, help="AoA [deg]")
+    sp.add_argument("--rpm", type=finite_float(100.0, 15000.0), default=6000.0)
+    sp.add_argument("--rpm-aft", type=finite_float(100.0, 15000.0))
+    sp.add_argument("--speed", type=finite_float(0.0, 60.0), default=0.0, help="airspeed [m/s]")
+    sp.add_argument("--aoa", type=finite_float(-90.0, 90.0), default=0.0, help="AoA [deg]")
     sp.add_argument("--polar", help="polar name or CSV path (default: the vehicle's)")
     sp.add_argument("--grid", choices=("test", "coarse", "medium", "fine"), default="coarse")
     sp.add_argument("--rotor-model", choices=("bet", "uniform"), default="bet")
@@ -190,15 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except DuctUAVError as exc:
-        print(f"ductuav: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("ductuav: interrupted", file=sys.stderr)
-        return 130
+    return run_command(build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -92,6 +92,12 @@ class Section:
             raise self.error(name, f"= {raw} is outside the allowed range [{lo}, {hi}]")
         return raw
 
+    def bool(self, name: str, default: bool) -> bool:
+        raw = self._raw(name, default)
+        if not isinstance(raw, bool):
+            raise self.error(name, f"must be true or false, got {raw!r}")
+        return raw
+
     def str(self, name: str, choices: tuple[str, ...] | None = None, default=None) -> str:
         raw = self._raw(name, _REQUIRED if default is None else default)
         if not isinstance(raw, str):

@@ -13,48 +13,12 @@ and returns 2). A trim sweep that stops early still writes its files and returns
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-
-def _range(text: str) -> np.ndarray:
-    try:
-        a, b, s = (float(x) for x in text.split(":"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP, got {text!r}") from None
-    if not (s > 0 and b >= a >= 0 and math.isfinite(b)):
-        raise argparse.ArgumentTypeError(f"need STEP > 0 and STOP >= START >= 0, got {text!r}")
-    return np.round(np.arange(a, b + 0.5 * s, s), 12)
-
-
-def _num(lo: float, hi: float):
-    def parse(text: str) -> float:
-        try:
-            x = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-        if not math.isfinite(x) or not lo <= x <= hi:
-            raise argparse.ArgumentTypeError(f"{x:g} is outside [{lo:g}, {hi:g}]")
-        return x
-    return parse
-
-
-def _json(obj) -> str:
-    def clean(o):
-        if isinstance(o, dict):
-            return {k: clean(v) for k, v in o.items()}
-        if isinstance(o, list | tuple):
-            return [clean(v) for v in o]
-        if isinstance(o, float | np.floating):
-            return float(o) if math.isfinite(o) else None
-        if isinstance(o, np.generic):
-            return o.item()
-        return o
-    return json.dumps(clean(obj), indent=2)
+from ..cliutil import dumps_json, finite_float, float_range
 
 
 def cmd_trim(args) -> int:
@@ -90,7 +54,7 @@ def cmd_trim(args) -> int:
                        "name": m.name, "dominant": list(m.dominant)} for m in lin.modes]
         d["derivatives"] = lin.derivatives()
     if args.json:
-        print(_json(d))
+        print(dumps_json(d))
     else:
         for k, v in d.items():
             if k not in ("modes", "derivatives"):
@@ -105,14 +69,14 @@ def add_trim_parser(subparsers) -> argparse.ArgumentParser:
     sp = subparsers.add_parser("trim", help="trim the 6-DOF model (Newton / IPOPT) or sweep "
                                             "speed")
     g = sp.add_mutually_exclusive_group()
-    g.add_argument("--speed", type=_num(0.0, 100.0), default=0.0, help="airspeed [m/s]")
-    g.add_argument("--sweep", type=_range, metavar="START:STOP:STEP",
+    g.add_argument("--speed", type=finite_float(0.0, 100.0), default=0.0, help="airspeed [m/s]")
+    g.add_argument("--sweep", type=float_range, metavar="START:STOP:STEP",
                    help="continuation sweep in airspeed [m/s]; writes CSV + PNG to --out")
-    sp.add_argument("--climb-deg", type=_num(-90.0, 90.0), default=0.0,
+    sp.add_argument("--climb-deg", type=finite_float(-90.0, 90.0), default=0.0,
                     help="flight-path angle [deg], climb +")
-    sp.add_argument("--turn-rate-dps", type=_num(-360.0, 360.0), default=0.0,
+    sp.add_argument("--turn-rate-dps", type=finite_float(-360.0, 360.0), default=0.0,
                     help="coordinated turn rate [deg/s], right +")
-    sp.add_argument("--tilt-deg", type=_num(-30.0, 30.0), default=0.0,
+    sp.add_argument("--tilt-deg", type=finite_float(-30.0, 30.0), default=0.0,
                     help="fixed fan tilt [deg] (Newton trim)")
     sp.add_argument("--optimise", action="store_true",
                     help="minimum-power trim with the fan tilt free (IPOPT)")

@@ -55,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cliutil import json_clean
 from ..config import Section, load_toml
 from .rigid_body import N_STATE
 from .simulate import CHANNELS, Doublet, RateSAS, Schedule, SimResult, Step, simulate
@@ -115,12 +116,6 @@ class ScenarioResult:
     sweep: object = None
 
 
-def _bool(sec: Section, name: str, default: bool) -> bool:
-    raw = sec._raw(name, default)
-    if not isinstance(raw, bool):
-        raise sec.error(name, f"must be true or false, got {raw!r}")
-    return raw
-
 
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file (see the module docstring for the schema)."""
@@ -149,7 +144,7 @@ def load_scenario(path) -> Scenario:
                  "turn_rate": np.radians(sw.float("turn_rate_dps", -360.0, 360.0,
                                                   default=0.0)),
                  "tilt": np.radians(sw.float("tilt_deg", -30.0, 30.0, default=0.0)),
-                 "optimise": _bool(sw, "optimise", False)}
+                 "optimise": sw.bool("optimise", False)}
         sw.done()
         root.done()
         return Scenario(name, desc, 0.0, 0.0, InitialCondition(), (), None, None, table,
@@ -178,7 +173,7 @@ def load_scenario(path) -> Scenario:
             climb=np.radians(ini.float("climb_deg", -90.0, 90.0, default=0.0)),
             turn_rate=np.radians(ini.float("turn_rate_dps", -360.0, 360.0, default=0.0)),
             tilt=np.radians(ini.float("tilt_deg", -30.0, 30.0, default=0.0)),
-            optimise=_bool(ini, "optimise", False), perturbation=pert)
+            optimise=ini.bool("optimise", False), perturbation=pert)
     else:
         ex = {}
         for k in _EXPLICIT:
@@ -251,7 +246,7 @@ def _read_signal(s: Section, duration: float):
                          length=times.size) * conv
         if np.any(np.diff(times) <= 0):
             raise s.error("times_s", "must be strictly increasing")
-        absolute = _bool(s, "absolute", False)
+        absolute = s.bool("absolute", False)
         if absolute and channel not in ("rpm_front", "rpm_aft", "vane_common", "vane_diff",
                                         "tilt"):
             raise s.error("absolute", f"needs a single-control channel, not {channel!r}")
@@ -359,23 +354,12 @@ def write_results(result: ScenarioResult, out_dir, *, plots: bool = True) -> lis
             **_provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
             "quat_norm_error": result.sim.quat_norm_error,
             "trim": result.trim.to_dict() if result.trim is not None else None}
-    (out / "run.json").write_text(json.dumps(_clean(meta), indent=1))
+    (out / "run.json").write_text(json.dumps(json_clean(meta), indent=1))
     files.append(out / "run.json")
     if plots:
         files += plot_simulation(result.sim, out, title=result.scenario.name)
     return files
 
-
-def _clean(o):
-    if isinstance(o, dict):
-        return {str(k): _clean(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_clean(v) for v in o]
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, float) and not np.isfinite(o):
-        return None
-    return o
 
 
 def _plt():
@@ -448,7 +432,7 @@ def write_sweep(sweep, out_dir, model=None, *, plots: bool = True) -> list[Path]
             "notes": {f"{r.speed:g}": list(r.notes) for r in sweep.results if r.notes}}
     if model is not None:
         meta.update(_provenance(model))
-    (out / "trim_sweep.json").write_text(json.dumps(_clean(meta), indent=1))
+    (out / "trim_sweep.json").write_text(json.dumps(json_clean(meta), indent=1))
     files.append(out / "trim_sweep.json")
     if plots and sweep.results:
         plt = _plt()

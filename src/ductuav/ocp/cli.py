@@ -10,32 +10,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
-import numpy as np
-
-
-def _intervals(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 4 <= n <= 2000:
-        raise argparse.ArgumentTypeError(f"{n} is outside [4, 2000]")
-    return n
-
-
-def _clean(o):
-    if isinstance(o, dict):
-        return {str(k): _clean(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_clean(v) for v in o]
-    if isinstance(o, float | np.floating):
-        return float(o) if math.isfinite(o) else None
-    if isinstance(o, np.generic):
-        return o.item()
-    return o
+from ..cliutil import int_in, json_clean
 
 
 def cmd_optimize(args) -> int:
@@ -58,7 +35,7 @@ def cmd_optimize(args) -> int:
     files = write_results(res, args.out, model, plots=not args.no_plots)
     s = res.summary()
     if args.json:
-        print(json.dumps(_clean(s), indent=2))
+        print(json.dumps(json_clean(s), indent=2))
     else:
         print(f"{prob.name}: {prob.speed_start:g} -> {prob.speed_end:g} m/s, {prob.objective}: "
               f"{'converged' if res.converged else 'NOT converged'} ({res.status}) in "
@@ -90,7 +67,8 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--table", help="aero table (default: the problem's, then "
                                     "aero_tables/d1a_default.nc)")
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
-    sp.add_argument("--intervals", type=_intervals, help="mesh intervals N (overrides the file)")
+    sp.add_argument("--intervals", type=int_in(4, 2000),
+                    help="mesh intervals N (overrides the file)")
     sp.add_argument("--no-same-time", action="store_true",
                     help="skip the optimum at the naive schedule's final time (one solve)")
     sp.add_argument("--no-plots", action="store_true")

@@ -185,12 +185,6 @@ class TransitionProblem:
         }
 
 
-def _bool(sec: Section, name: str, default: bool) -> bool:
-    raw = sec._raw(name, default)
-    if not isinstance(raw, bool):
-        raise sec.error(name, f"must be true or false, got {raw!r}")
-    return raw
-
 
 def load_problem(path) -> TransitionProblem:
     """Read and validate a transition problem file (schema: the module docstring)."""
@@ -273,7 +267,7 @@ def load_problem(path) -> TransitionProblem:
         kw["max_iter"] = so.int("max_iter", 1, 100000, default=500)
         kw["tol"] = so.float("tol", 0.0, 1.0, default=1e-6, lo_open=True)
         kw["print_level"] = so.int("print_level", 0, 12, default=0)
-        kw["expand"] = _bool(so, "expand", False)
+        kw["expand"] = so.bool("expand", False)
         kw["hessian"] = so.str("hessian", ("exact", "limited-memory"),
                                default="limited-memory")
         so.done()

@@ -771,7 +771,8 @@ def write_results(result: TransitionResult, out_dir, model=None, *, plots: bool 
     summary in run.json (with the problem and provenance), PNG plots. Returns the paths."""
     import json
 
-    from ..dynamics.scenario import _clean, _provenance, write_csv
+    from ..cliutil import json_clean
+    from ..dynamics.scenario import _provenance, write_csv
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     files = []
@@ -786,7 +787,7 @@ def write_results(result: TransitionResult, out_dir, model=None, *, plots: bool 
     if result.trim_start is not None:
         meta["trim_start"] = result.trim_start.to_dict()
         meta["trim_end"] = result.trim_end.to_dict()
-    (out / "run.json").write_text(json.dumps(_clean(meta), indent=1))
+    (out / "run.json").write_text(json.dumps(json_clean(meta), indent=1))
     files.append(out / "run.json")
     if plots and model is not None:
         files += plot_transition(model, result, out)

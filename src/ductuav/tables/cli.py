@@ -8,35 +8,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
 import numpy as np
 
-from ..errors import DuctUAVError
-
-
-def _number(lo: float, hi: float):
-    def parse(text: str) -> float:
-        try:
-            x = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-        if not math.isfinite(x) or not lo <= x <= hi:
-            raise argparse.ArgumentTypeError(f"{x:g} is outside the allowed range "
-                                             f"[{lo:g}, {hi:g}]")
-        return x
-    return parse
-
-
-def _workers(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 1 <= n <= 1024:
-        raise argparse.ArgumentTypeError(f"{n} is outside the allowed range [1, 1024]")
-    return n
+from ..cliutil import finite_float, int_in, run_command
 
 
 def cmd_build(args, *, case_fn=None, settings=None) -> int:
@@ -156,11 +132,11 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     sp.add_argument("--spec", default="default", help="tiny | default | TOML file")
     sp.add_argument("--out", required=True, help="output netCDF file")
-    sp.add_argument("--workers", type=_workers, default=1, help="local processes")
+    sp.add_argument("--workers", type=int_in(1, 1024), default=1, help="local processes")
     sp.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786)")
-    sp.add_argument("--reference-rpm", type=_number(100.0, 1e5),
+    sp.add_argument("--reference-rpm", type=finite_float(100.0, 1e5),
                     help="front-fan RPM at which the grid is solved (default: the spec's)")
-    sp.add_argument("--h", type=_number(1e-4, 1.0), help="flow grid spacing [m]")
+    sp.add_argument("--h", type=finite_float(1e-4, 1.0), help="flow grid spacing [m]")
     sp.add_argument("--quiet", action="store_true", help="no progress line")
     sp.set_defaults(func=cmd_build)
 
@@ -177,8 +153,8 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
     sp = sub.add_parser("plot", help="carpet PNGs: thrust, H-force, pitch moment, power")
     sp.add_argument("path")
     sp.add_argument("--out", required=True, help="output folder")
-    sp.add_argument("--rpm", type=_number(100.0, 1e5), help="front RPM (default: reference)")
-    sp.add_argument("--k", type=_number(0.2, 5.0), default=1.0, help="RPM ratio aft/front")
+    sp.add_argument("--rpm", type=finite_float(100.0, 1e5), help="front RPM (default: reference)")
+    sp.add_argument("--k", type=finite_float(0.2, 5.0), default=1.0, help="RPM ratio aft/front")
     sp.set_defaults(func=cmd_plot)
     return tp
 
@@ -188,15 +164,7 @@ def main_tables(argv: list[str] | None = None) -> int:
     ``ductuav tables build ...``)."""
     p = argparse.ArgumentParser(prog="ductuav")
     add_tables_parser(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(["tables", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.func(args)
-    except DuctUAVError as exc:
-        print(f"ductuav: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("ductuav: interrupted", file=sys.stderr)
-        return 130
+    return run_command(p.parse_args(["tables", *(sys.argv[1:] if argv is None else argv)]))
 
 
 if __name__ == "__main__":
