@@ -177,13 +177,14 @@ def test_optimize_cli(tmp_path, table_path, capsys):
     out = tmp_path / "out"
     args = p.parse_args(["optimize", str(SCENARIOS / "transition.toml"), "--out", str(out),
                          "--table", str(table_path), "--intervals", "16", "--json",
-                         "--no-same-time"])
+                         "--no-same-time", "--rerun", "save"])
     assert args.func(args) == 0
     d = json.loads(capsys.readouterr().out)
     for k in ("converged", "objective", "energy_J", "final_time_s", "solve_s", "iterations"):
         assert k in d
     assert d["converged"] and d["intervals"] == 16
-    for f in ("ocp.csv", "resim.csv", "run.json", "transition.png", "trajectory.png"):
+    for f in ("ocp.csv", "resim.csv", "run.json", "transition.png", "trajectory.png",
+              "transition.rrd"):
         assert (out / f).is_file()
     header = (out / "ocp.csv").read_text().splitlines()[0].split(",")
     for c in ("time_s", "north_m", "down_m", "pitch_deg", "rpm_front", "power_W", "energy_J"):

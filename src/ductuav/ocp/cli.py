@@ -33,6 +33,15 @@ def cmd_optimize(args) -> int:
             raise                       # e.g. the initial-guess trim sweep failed
         failed, res = exc, exc.result
     files = write_results(res, args.out, model, plots=not args.no_plots)
+    if args.rerun and res.resim is not None:
+        from pathlib import Path
+
+        from ..viz.flight import record_from_sim, write_rerun
+        rrd = Path(args.rrd or Path(args.out) / "transition.rrd") if args.rerun == "save" \
+            else None
+        write_rerun(record_from_sim(res.resim.columns(), model.vehicle, model.table),
+                    model.vehicle, args.rerun, rrd)
+        files = [*files, rrd] if rrd else files
     s = res.summary()
     if args.json:
         print(json.dumps(json_clean(s), indent=2))
@@ -73,5 +82,7 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                     help="skip the optimum at the naive schedule's final time (one solve)")
     sp.add_argument("--no-plots", action="store_true")
     sp.add_argument("--json", action="store_true", help="print the summary as JSON")
+    from ..dynamics.cli import add_rerun_options
+    add_rerun_options(sp)
     sp.set_defaults(func=cmd_optimize)
     return sp
