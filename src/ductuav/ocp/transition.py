@@ -808,9 +808,10 @@ def plot_transition(model, res: TransitionResult, out_dir) -> list[Path]:
               ("power [W]", ("power_W",), 1.0)]
     for a, (lab, keys, sgn) in zip(ax.ravel(), groups, strict=True):
         for k in keys:
-            a.plot(t, sgn * c[k], "o-", ms=2, label=f"{k} (OCP)")
+            name = f"-{k}" if sgn < 0 else k
+            a.plot(t, sgn * c[k], "o-", ms=2, label=f"{name} (OCP)")
             if r is not None:
-                a.plot(r["time_s"], sgn * r[k], "--", label=f"{k} (re-sim)")
+                a.plot(r["time_s"], sgn * r[k], "--", label=f"{name} (re-sim)")
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
