@@ -191,9 +191,11 @@ def test_cli_simulate_rerun_logs_the_simulated_thrust(table_path, tmp_path):
     for chunk in RrdReader(str(out / "flight.rrd")).stream().to_chunks():
         path = str(chunk.entity_path)
         if path.endswith("fan_front/force") and not chunk.is_static:
-            force = chunk.to_record_batch().to_pydict()
+            batch = chunk.to_record_batch()
+            force = {"time_ns": batch.column("time").cast("int64").to_pylist(),
+                     "Arrows3D:vectors": batch.column("Arrows3D:vectors").to_pylist()}
         disk |= path.endswith("fan_front/hub/disk_inflow") and not chunk.is_static
-    times = np.array([t.total_seconds() for t in force["time"]])
+    times = 1e-9 * np.array(force["time_ns"])   # without pandas, ns durations do not convert
     j = int(np.argmin(np.abs(times - data["time_s"][i])))
     vec = np.sum(np.array(force["Arrows3D:vectors"][j]), axis=0)
     assert vec[2] < 0 < fz * -1

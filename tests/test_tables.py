@@ -155,7 +155,10 @@ def test_dask_local_cluster_identical(tiny, vehicle, tmp_path):
 
 
 _CHILD = """
+import signal
 import sys
+# a background job (CI) may inherit SIGINT as ignored; a user's Ctrl-C is what we emulate
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sys.path.insert(0, {tests!r})
 from _synthetic_case import synthetic_case
 from ductuav.tables.build import build_table
