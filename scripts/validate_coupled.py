@@ -97,7 +97,7 @@ def main(argv=None):
     D6 = [rows[("bet", 6000, V)].drag for V in SPEEDS]
     D8 = [rows[("bet", 8000, V)].drag for V in SPEEDS]
     T6 = [rows[("bet", 6000, V)].thrust.sum() for V in SPEEDS]
-    aft = [rows[("bet", 6000, V)].thrust[1] > rows[("bet", 6000, V)].thrust[0]
+    aft = [bool(rows[("bet", 6000, V)].thrust[1] > rows[("bet", 6000, V)].thrust[0])
            for V in (10.7, 18.3)]
     Lu = [rows[("uniform", V)].lift for V in SPEEDS]
     r41 = [rows[("4412", V)].lift / rows[("bet", 6000, V)].lift - 1 for V in (6.1, 18.3)]
@@ -116,8 +116,8 @@ def main(argv=None):
         f"| total fan thrust stays near hover | yes | {h6.thrust.sum():.2f} -> "
         + " -> ".join(f"{t:.2f}" for t in T6) + " N | "
         f"{yn(all(abs(t / h6.thrust.sum() - 1) < 0.15 for t in T6))} |",
-        f"| aft fan out-thrusts front at 10.7, 18.3 m/s | yes (coupled) | "
-        f"{aft} | {yn(all(aft))} |",
+        "| aft fan out-thrusts front at 10.7, 18.3 m/s | yes (coupled) | "
+        + ", ".join("aft" if a else "front" for a in aft) + f" | {yn(all(aft))} |",
         "| drag rises with speed | nearly linear | " + " -> ".join(f"{d:.2f}" for d in D6)
         + f" N | {yn(D6[0] < D6[1] < D6[2])} |",
         "| drag grows with RPM (8000 vs 6000) | yes, more at high speed | "
