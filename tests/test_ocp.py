@@ -18,25 +18,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_dynamics import notional_table_path
 
-from ductuav.dynamics import load_flight_model
 from ductuav.errors import ConfigError
 from ductuav.ocp import TransitionOCP, TransitionProblem, load_problem, solve_transition
 from ductuav.ocp.transition import resolve_limits, restrict_state
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 N_TEST = 30
-
-
-@pytest.fixture(scope="session")
-def table_path(tmp_path_factory):
-    return notional_table_path(tmp_path_factory.mktemp("aero"))
-
-
-@pytest.fixture(scope="session")
-def model(table_path):
-    return load_flight_model(table_path)
 
 
 @pytest.fixture(scope="module")

@@ -9,9 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from test_dynamics import notional_table_path
 
-from ductuav.dynamics import DrydenTurbulence, find_trim, load_flight_model, load_scenario
+from ductuav.dynamics import DrydenTurbulence, find_trim, load_scenario
 from ductuav.dynamics.simulate import (
     Doublet,
     Schedule,
@@ -23,16 +22,6 @@ from ductuav.dynamics.simulate import (
 from ductuav.errors import ConfigError
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
-
-
-@pytest.fixture(scope="session")
-def table_path(tmp_path_factory):
-    return notional_table_path(tmp_path_factory.mktemp("aero"))
-
-
-@pytest.fixture(scope="session")
-def model(table_path):
-    return load_flight_model(table_path)
 
 
 def test_rk4_matches_solve_ivp(model):

@@ -9,22 +9,10 @@ import json
 import casadi as ca
 import numpy as np
 import pytest
-from test_dynamics import notional_table_path
 
 from ductuav.dynamics import find_trim, load_flight_model, optimise_trim, trim_sweep
 from ductuav.dynamics.rigid_body import quat_from_euler
 from ductuav.errors import ConfigError, ConvergenceError
-
-
-@pytest.fixture(scope="session")
-def table_path(tmp_path_factory):
-    return notional_table_path(tmp_path_factory.mktemp("aero"))
-
-
-@pytest.fixture(scope="session")
-def model(table_path):
-    return load_flight_model(table_path)
-
 
 CASES = [(0.0, 0.0, 0.0), (8.0, 0.0, 0.0), (5.0, np.radians(6.0), 0.0),
          (5.0, 0.0, np.radians(25.0)), (4.0, np.radians(-5.0), np.radians(-15.0))]

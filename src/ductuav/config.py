@@ -92,6 +92,13 @@ class Section:
             raise self.error(name, f"= {raw} is outside the allowed range [{lo}, {hi}]")
         return raw
 
+    def schema(self, expected: str, required: bool = False) -> None:
+        """Check the file's ``schema`` key (optional unless ``required``)."""
+        if required or self.has("schema"):
+            got = self.str("schema")
+            if got != expected:
+                raise self.error("schema", f"= {got!r}; this ductuav reads {expected!r}")
+
     def bool(self, name: str, default: bool) -> bool:
         raw = self._raw(name, default)
         if not isinstance(raw, bool):

@@ -180,9 +180,7 @@ def load_vehicle(path: str | Path | None = None) -> Vehicle:
     path = Path(path)
     raw = path.read_bytes() if path.exists() else None
     root = Section(load_toml(path), path)
-    schema = root.str("schema")
-    if schema != SCHEMA:
-        raise root.error("schema", f"= {schema!r}; this ductuav reads {SCHEMA!r}")
+    root.schema(SCHEMA, required=True)
     name = root.str("name")
     rotor = read_rotor(root.section("rotor"), path.parent)
 

@@ -122,10 +122,7 @@ def load_scenario(path) -> Scenario:
     path = Path(path)
     data = load_toml(path)
     root = Section(data, path)
-    if root.has("schema"):
-        schema = root.str("schema")
-        if schema != SCHEMA:
-            raise root.error("schema", f"= {schema!r}; this ductuav reads {SCHEMA!r}")
+    root.schema(SCHEMA)
     sc = root.section("scenario")
     name = sc.str("name")
     desc = sc.str("description", default="")

@@ -191,10 +191,7 @@ def load_problem(path) -> TransitionProblem:
     path = Path(path)
     data = load_toml(path)
     root = Section(data, path)
-    if root.has("schema"):
-        schema = root.str("schema")
-        if schema != SCHEMA:
-            raise root.error("schema", f"= {schema!r}; this ductuav reads {SCHEMA!r}")
+    root.schema(SCHEMA)
     kw: dict = {"source": str(path), "raw": data}
     pr = root.section("problem")
     kw["name"] = pr.str("name")
