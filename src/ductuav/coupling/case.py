@@ -148,11 +148,15 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
                             "part_lift")}
     snaps = []   # per-update records for the window average
     speed_old = None
-    # minimum run: flow-through time at the larger of V and the momentum-theory wake speed
+    # minimum run: box flow-through times at the speed that washes out the start (or a warm
+    # start's history): the freestream V, but at least a quarter of the momentum-theory hover
+    # wake speed 2 v_h (V = 0 would never wash out; hover clears at the wake speed). Warm
+    # starts get the same minimum: a table built with half of it kept the hover wake at
+    # mu = 0.05 (lift 16.5 N warm vs 14.5 N cold, scripts/check_table.py).
     T0 = max(float(-np.einsum("fi,fnpi->f", R_hb[:, :, 2], F_b).sum()) / nfan, 0.1)
     v_wake = 2.0 * np.sqrt(T0 / (2.0 * 1.225 * rotor.area))
-    min_time = (s.flow_throughs * (0.5 if warm_state else 1.0)
-                * solver.flow_through_time(speed=max(speed, v_wake)))
+    wash = v_wake if speed == 0.0 else max(speed, 0.25 * v_wake)
+    min_time = s.flow_throughs * solver.flow_through_time(speed=wash)
     t_start = solver.t
     converged = False
     n_upd = 0

@@ -67,10 +67,11 @@ def real_case_fn(vehicle, rpm_front, rpm_aft, speed, aoa_rad, settings, warm_sta
                       warm_state=warm_state)
 
 
-#: Table-build case settings: the "test" grid (30 mm) and a cap of 80 BET updates keep the
-#: default table within ~1 h on 2 cores; rebuild with ``--h 0.022`` for the coarse grid.
+#: Table-build case settings: the "test" grid (30 mm). The shipped table was built with a cap
+#: of 80 BET updates, too short to wash out the warm start at low mu; 300 updates lets every
+#: case reach its two flow-through times (expect ~1.5-2 h for the default spec on 2 cores).
 TABLE_H = 0.030
-TABLE_CASE = {"max_updates": 80, "min_updates": 20, "window": 15}
+TABLE_CASE = {"max_updates": 300, "min_updates": 20, "window": 15}
 
 
 def default_settings(h: float | None = None):
