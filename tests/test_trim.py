@@ -109,23 +109,14 @@ def test_cli_sweep_writes_csv_and_png(table_path, tmp_path, capsys):
     assert (tmp_path / "sw" / "trim_sweep.png").stat().st_size > 1000
 
 
-def test_default_table_path_is_clear():
+def test_shipped_table_is_installed_intact_and_flyable():
+    """The default table ships with the package (share/ductuav/aero_tables when pip-installed),
+    matches the bundled vehicle file, and the vehicle hovers on it inside the motor limits."""
     from ductuav.dynamics.vehicle_model import default_table_path
-    try:
-        p = default_table_path()
-    except ConfigError as exc:
-        assert "d1a_default.nc" in str(exc) and "--table" in str(exc)
-    else:
-        assert p.is_file()
-
-
-def test_default_table_hover_if_present():
-    """On the real table (when built): hover trims, inside the motor limits."""
-    from ductuav.dynamics.vehicle_model import default_table_path
-    try:
-        p = default_table_path()
-    except ConfigError:
-        pytest.skip("no aero_tables/d1a_default.nc yet")
+    from ductuav.tables import load_table
+    from ductuav.vehicle import load_vehicle
+    p = default_table_path()
+    assert load_table(p).attrs["vehicle_sha256"] == load_vehicle().sha256
     m = load_flight_model(p)
     t = find_trim(m, 0.0)
     assert t.converged and t.residual < 1e-8

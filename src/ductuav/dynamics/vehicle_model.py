@@ -318,23 +318,18 @@ DEFAULT_TABLE = "d1a_default.nc"
 
 
 def default_table_path():
-    """The default aero table: package data ``ductuav/data/aero_tables/d1a_default.nc`` first,
-    then the repository's ``aero_tables/d1a_default.nc``. ConfigError when neither exists."""
-    from importlib import resources
+    """The shipped aero table ``d1a_default.nc``: installed under
+    ``<prefix>/share/ductuav/aero_tables`` (pip install), else the source tree's
+    ``aero_tables/`` (editable install), else ``./aero_tables``. ConfigError when none exists."""
+    import sys
     from pathlib import Path
-    tried = []
-    try:
-        p = Path(str(resources.files("ductuav") / "data" / "aero_tables" / DEFAULT_TABLE))
-        tried.append(p)
+    candidates = [Path(sys.prefix) / "share" / "ductuav" / "aero_tables" / DEFAULT_TABLE,
+                  Path(__file__).resolve().parents[3] / "aero_tables" / DEFAULT_TABLE,
+                  Path.cwd() / "aero_tables" / DEFAULT_TABLE]
+    for p in candidates:
         if p.is_file():
             return p
-    except (ModuleNotFoundError, TypeError):
-        pass
-    repo = Path(__file__).resolve().parents[3] / "aero_tables" / DEFAULT_TABLE
-    tried.append(repo)
-    if repo.is_file():
-        return repo
-    raise ConfigError("no default aero table: looked for " + ", ".join(str(t) for t in tried)
+    raise ConfigError("no default aero table: looked for " + ", ".join(map(str, candidates))
                       + "; build one with 'ductuav tables build' or pass --table PATH")
 
 
