@@ -12,7 +12,7 @@ import pytest
 
 from ductuav.dynamics import find_trim, load_flight_model, optimise_trim, trim_sweep
 from ductuav.dynamics.rigid_body import quat_from_euler
-from ductuav.errors import ConfigError, ConvergenceError
+from ductuav.errors import ConvergenceError
 
 CASES = [(0.0, 0.0, 0.0), (8.0, 0.0, 0.0), (5.0, np.radians(6.0), 0.0),
          (5.0, 0.0, np.radians(25.0)), (4.0, np.radians(-5.0), np.radians(-15.0))]
