@@ -46,7 +46,7 @@ def main(argv=None) -> int:
     ap.add_argument("--table")
     args = ap.parse_args(argv)
     from ductuav.dynamics import Simulator, find_trim, load_flight_model, trim_sweep
-    from ductuav.dynamics.simulate import simulate_trim
+    from ductuav.dynamics.simulate import Step, simulate, simulate_trim
     path, kind = _table(args.table)
     t0 = time.perf_counter()
     model = load_flight_model(path)
@@ -81,6 +81,23 @@ def main(argv=None) -> int:
         wall = time.perf_counter() - t0
         print(f"simulation 60 s at dt 5 ms ({'JIT' if r.jit else 'interpreted'}, step build "
               f"{build:.2f} s): {wall:.2f} s wall, real-time factor {60.0 / wall:.0f}x")
+
+    # larger RK4 steps: the fastest mode is the motor's 1/tau = 20 1/s (dt lambda = 0.4 at
+    # 20 ms, inside RK4's stability region); accuracy from a 2 s collective-RPM step response
+    step = [Step("rpm_front", 0.5, 30.0), Step("rpm_aft", 0.5, 30.0)]
+    ref = simulate(model, h.state, h.control, 2.0, 0.005, signals=step)
+    for dt in (0.01, 0.02, 0.04):
+        sim = Simulator(model, dt)
+        simulate_trim(model, h, 1.0, dt, simulator=sim)
+        t0 = time.perf_counter()
+        simulate_trim(model, h, 60.0, dt, simulator=sim)
+        wall = time.perf_counter() - t0
+        r = simulate(model, h.state, h.control, 2.0, dt, signals=step)
+        k = int(round(dt / 0.005))
+        err = np.max(np.abs(r.x[:, 9] - ref.x[::k, 9]))
+        print(f"simulation 60 s at dt {1e3 * dt:.0f} ms (interpreted): {wall:.2f} s wall, "
+              f"real-time factor {60.0 / wall:.0f}x; max |w| error vs dt 5 ms on a 2 s RPM "
+              f"step {err:.2e} m/s (peak |w| {np.max(np.abs(ref.x[:, 9])):.2f} m/s)")
     return 0
 
 
