@@ -8,9 +8,9 @@ Targets (issue 2): BET 2 fans x 16 x 128 <= 1 ms; BEMT per operating point <= 2 
 import argparse
 import os
 import platform
-import time
 
 import numpy as np
+from _timing import median_s
 
 from ductuav.rotor.bemt import solve_bemt
 from ductuav.rotor.bet import BladeDisk, solve_bet
@@ -19,13 +19,7 @@ from ductuav.vehicle import load_vehicle
 
 
 def median_ms(fn, repeat):
-    fn()
-    t = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        t.append(time.perf_counter() - t0)
-    return 1e3 * float(np.median(t))
+    return 1e3 * median_s(fn, repeat)
 
 
 def main():

@@ -29,16 +29,11 @@ from ductuav.vehicle import load_vehicle
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from _synthetic_case import synthetic_case  # noqa: E402
+from _timing import median_s  # noqa: E402
 
 
-def median_us(fn, repeat: int) -> float:
-    fn()
-    t = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        t.append(time.perf_counter() - t0)
-    return 1e6 * float(np.median(t))
+def median_us(fn, repeat):
+    return 1e6 * median_s(fn, repeat)
 
 
 def synthetic_table(vehicle, spec):

@@ -176,34 +176,11 @@ class Polar:
         self._coef.setflags(write=False)
 
     @classmethod
-    def from_table(
-        cls,
-        alpha_deg,
-        cl,
-        cd,
-        *,
-        aspect_ratio: float,
-        reynolds: float = float("nan"),
-        source: str = "from_table",
-        name: str = "table",
-        metadata: dict[str, str] | None = None,
-        cm=None,
-    ) -> Polar:
-        """Build a polar from arrays (alpha in degrees); ``reynolds`` NaN means unknown.
-
-        Validation errors are ConfigError naming the field and allowed range.
-        """
-        return cls(
-            alpha_deg,
-            cl,
-            cd,
-            aspect_ratio=aspect_ratio,
-            reynolds=reynolds,
-            source=source,
-            name=name,
-            metadata=metadata,
-            cm=cm,
-        )
+    def from_table(cls, alpha_deg, cl, cd, **kw) -> Polar:
+        """Build a polar from arrays (alpha in degrees): the constructor by name, with its
+        keywords (``aspect_ratio`` required; ``reynolds`` NaN means unknown). Validation
+        errors are ConfigError naming the field and allowed range."""
+        return cls(alpha_deg, cl, cd, **kw)
 
     def _cells(self, alpha):
         """Cell rows (..., 8) and in-cell position s in [0, 1) for ``alpha`` [rad], any real.
