@@ -66,15 +66,57 @@ def test_dryden_statistics_and_seed():
         DrydenTurbulence.from_intensity("extreme", 10.0, 30.0)
 
 
-def test_jit_or_warned_fallback(model):
-    import warnings
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
+def test_compiled_rollout_matches_interpreted(model):
+    """The C rollout (casadi code + fast B-spline) equals casadi's mapaccum to round-off on a
+    2 s RPM step response."""
+    t = find_trim(model, 0.0)
+    sim_c = Simulator(model, 0.01, jit=True)
+    assert sim_c.jit, "gcc is available here: the compiled rollout must build"
+    sim_i = Simulator(model, 0.01)
+    U = np.tile(t.control, (200, 1))
+    U[50:, 0] += 20.0
+    U[80:, 2] += 0.05
+    Xc, Xi = sim_c.rollout(t.state, U), sim_i.rollout(t.state, U)
+    assert np.max(np.abs(Xc - Xi)) < 1e-9 * np.max(np.abs(Xi))
+    assert np.max(np.abs(Xi[-1, 7:10])) > 0.1          # it moved
+
+
+def test_compiled_rollout_falls_back_with_warning(model, tmp_path, monkeypatch):
+    monkeypatch.setenv("DUCTUAV_CACHE", str(tmp_path))
+    monkeypatch.setenv("CC", "no-such-compiler-ductuav")
+    with pytest.warns(RuntimeWarning, match="JIT"):
         sim = Simulator(model, 0.01, jit=True)
-    assert sim.jit or any("JIT" in str(x.message) for x in w)
+    assert not sim.jit
     t = find_trim(model, 0.0)
     X = sim.rollout(t.state, np.tile(t.control, (20, 1)))
     assert np.allclose(X[-1, 7:13], 0.0, atol=1e-8)
+
+
+@pytest.mark.parametrize("degrees", [(3,), (1, 2), (3, 3, 3), (3, 1, 2), (2, 3, 3, 1)])
+def test_fast_bspline_matches_casadi(degrees, tmp_path, monkeypatch):
+    """The drop-in B-spline evaluation of the compiled rollout equals casadi's, at random
+    points, grid nodes and both ends of every axis."""
+    import casadi as ca
+
+    from ductuav.dynamics.compiled import CompiledRollout
+    monkeypatch.setenv("DUCTUAV_CACHE", str(tmp_path))
+    rng = np.random.default_rng(len(degrees))
+    grids = [np.sort(rng.uniform(-1, 2, d + 3 + i)) for i, d in enumerate(degrees)]
+    m = 3
+    vals = rng.normal(size=m * int(np.prod([g.size for g in grids])))
+    ip = ca.interpolant("t", "bspline", grids, vals, {"degree": list(degrees)})
+    nd = len(grids)
+    x, u, w = ca.SX.sym("x", m), ca.SX.sym("u", nd), ca.SX.sym("w", 1)
+    step = ca.Function("bstep", [x, u, w], [ip(u)])
+    pts = [rng.uniform(g[0], g[-1], 40) for g in grids]
+    for j, g in enumerate(grids):            # nodes and ends on axis j
+        extra = [np.resize(rng.uniform(h[0], h[-1], 4), g.size) for h in grids]
+        extra[j] = g
+        pts = [np.concatenate([p, e]) for p, e in zip(pts, extra, strict=True)]
+    P = np.stack(pts, axis=1)
+    got = CompiledRollout(step)(np.zeros(m), P, np.zeros((P.shape[0], 1)))
+    ref = np.asarray(ip(P.T)).T
+    assert np.max(np.abs(got - ref)) < 1e-12 * max(1.0, np.max(np.abs(ref)))
 
 
 SIM_SCENARIOS = sorted(p for p in SCENARIOS.glob("*.toml")

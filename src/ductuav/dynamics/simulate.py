@@ -6,8 +6,9 @@ the wind held over a step (zero-order hold at the step start)::
     k1 = f(x_n, u_n, w_n), k2 = f(x_n + dt/2 k1, ...), k3 = f(x_n + dt/2 k2, ...),
     k4 = f(x_n + dt k3, ...),  x_{n+1} = x_n + dt/6 (k1 + 2 k2 + 2 k3 + k4)
 
-The step can be JIT-compiled (``jit=True``: casadi's "shell" compiler, the system ``gcc``,
-``-O2``); when compilation fails the interpreted step is used with a warning.
+With ``jit=True`` the whole rollout runs in C (:mod:`ductuav.dynamics.compiled`: the step's
+casadi-generated code in a C loop, compiled once with the system ``gcc -O3`` and cached); when
+compilation fails the interpreted ``mapaccum`` is used with a warning.
 
 Inputs: :class:`Step`, :class:`Doublet` and :class:`Schedule` signals on named channels, added
 to the trim controls (SI inside; the scenario file converts RPM and degrees)::
@@ -129,10 +130,6 @@ def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step", opts=No
     return ca.Function(name, [x, u, w], [xn], ["x", "u", "w"], ["x_next"], opts or {})
 
 
-JIT_OPTS = {"jit": True, "compiler": "shell",
-            "jit_options": {"flags": ["-O2"], "compiler": "gcc", "verbose": False}}
-
-
 @dataclass(frozen=True)
 class RateSAS:
     """Stability augmentation (continuous, inside the RK4 step), SI gains::
@@ -165,7 +162,7 @@ class Simulator:
     """Fixed-step RK4 of a :class:`FlightModel` (built once per dt).
 
     ``rollout(x0, U, W)``: U (N, 5) controls, W (N, 3) wind (body axes) per step -> X (N+1, 15).
-    ``jit``: compile the step with gcc (falls back to interpreted with a warning); ``sas``: an
+    ``jit``: run the rollout in compiled C (falls back to interpreted with a warning); ``sas``: an
     optional :class:`RateSAS` closing the loop inside the step."""
 
     def __init__(self, model: FlightModel, dt: float, *, jit: bool = False,
@@ -179,18 +176,16 @@ class Simulator:
         u_tot = sas.law(x, u) if sas is not None else u
         self.control_law = ca.Function("control_law", [x, u], [u_tot])
         f = ca.Function("f_closed", [x, u, w], [model.f(x, u_tot, w)])
-        self.jit = False
-        step = None
+        self.step = rk4_step_function(f, self.dt)
+        self._compiled = None
         if jit:
+            from .compiled import CompiledRollout, CompileError
             try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    step = rk4_step_function(f, self.dt, opts=JIT_OPTS)
-                self.jit = True
-            except RuntimeError as exc:
-                warnings.warn(f"JIT compilation of the RK4 step failed ({exc}); using the "
-                              "interpreted step", RuntimeWarning, stacklevel=2)
-        self.step = step if step is not None else rk4_step_function(f, self.dt)
+                self._compiled = CompiledRollout(self.step)
+            except CompileError as exc:
+                warnings.warn(f"JIT compilation of the rollout failed ({exc}); using the "
+                              "interpreted casadi mapaccum", RuntimeWarning, stacklevel=2)
+        self.jit = self._compiled is not None
         self._rolls: dict[int, ca.Function] = {}
 
     def _roll(self, n: int) -> ca.Function:
@@ -202,7 +197,10 @@ class Simulator:
         U = np.atleast_2d(np.asarray(U, float))
         n = U.shape[0]
         W = np.zeros((n, 3)) if W is None else np.asarray(W, float)
-        X = np.asarray(self._roll(n)(np.asarray(x0, float), U.T, W.T)).T
+        if self._compiled is not None:
+            X = self._compiled(x0, U, W)
+        else:
+            X = np.asarray(self._roll(n)(np.asarray(x0, float), U.T, W.T)).T
         return np.vstack([np.asarray(x0, float)[None, :], X])
 
 

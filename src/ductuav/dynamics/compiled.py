@@ -1,0 +1,215 @@
+"""A compiled rollout: casadi C code of one integrator step, looped in C, loaded with ctypes.
+
+casadi's ``mapaccum`` costs about as much per step as the step itself (the table B-splines and
+~700 SX instructions); here the loop ``x_{n+1} = step(x_n, u_n, w_n)`` runs in C around the
+step's generated code (``casadi.CodeGenerator``, B-spline evaluation included)::
+
+    int ductuav_rollout(const double *x0, const double *U, const double *W, double *X, long n)
+
+U (n, nu), W (n, nw), X (n, nx), all row-major. The shared library is compiled once with the
+system C compiler (``$CC``, default ``gcc``, ``-O3``) into a cache folder keyed by the SHA-256 of
+the generated source (``$DUCTUAV_CACHE`` or ``~/.cache/ductuav``), written atomically so parallel
+processes never load a half-written file.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+# A faster drop-in for casadi's generated ``casadi_nd_boor_eval`` (tensor-product B-spline at
+# one point): the span by bisection and the p + 1 non-zero basis values by the Cox-de Boor
+# triangle (Piegl & Tiller, The NURBS Book, algorithm A2.2: p(p+1)/2 divisions instead of
+# casadi's generic de Boor sweep), then the same contraction order as casadi's
+# ``casadi_tensor_ttv``. Same knots, coefficients and semantics (0 outside the knot span, the
+# last knot belongs to the last span), so the results agree with casadi's to round-off. Up to
+# 4 dimensions of degree <= 3; anything else goes to the original (kept as ``_generic``).
+_BOOR_FAST = r"""
+void casadi_nd_boor_eval(casadi_real* ret, casadi_int n_dims, const casadi_real* all_knots,
+    const casadi_int* offset, const casadi_int* all_degree, const casadi_int* strides,
+    const casadi_real* c, casadi_int m, const casadi_real* all_x,
+    const casadi_int* lookup_mode, casadi_int* iw, casadi_real* w) {
+  casadi_real N[4][4], left[4], right[4], saved, temp, w3, w32, w321, ww;
+  casadi_int k, j, r, i0, i1, i2, i3, p[4], st[4], sd[4], lo, hi, mid, s, nb, nk, o3, o32, o321;
+  const casadi_real *U, *cf;
+  if (n_dims > 4) {
+    DUCTUAV_GENERIC(ret, n_dims, all_knots, offset, all_degree, strides, c, m, all_x,
+                    lookup_mode, iw, w);
+    return;
+  }
+  for (k = 0; k < 4; ++k) { p[k] = 0; st[k] = 0; sd[k] = 0; N[k][0] = 1; }
+  for (k = 0; k < n_dims; ++k) {
+    U = all_knots + offset[k];
+    nk = offset[k + 1] - offset[k];
+    p[k] = all_degree[k];
+    nb = nk - p[k] - 1;
+    if (p[k] > 3) {
+      DUCTUAV_GENERIC(ret, n_dims, all_knots, offset, all_degree, strides, c, m, all_x,
+                      lookup_mode, iw, w);
+      return;
+    }
+    if (!(all_x[k] >= U[0] && all_x[k] <= U[nk - 1])) return;
+    lo = p[k]; hi = nb;             /* span s in [p, nb - 1]: U[s] <= x < U[s + 1] */
+    while (hi - lo > 1) {
+      mid = (lo + hi) / 2;
+      if (all_x[k] < U[mid]) hi = mid; else lo = mid;
+    }
+    s = lo;
+    N[k][0] = 1;
+    for (j = 1; j <= p[k]; ++j) {
+      left[j] = all_x[k] - U[s + 1 - j];
+      right[j] = U[s + j] - all_x[k];
+      saved = 0;
+      for (r = 0; r < j; ++r) {
+        temp = N[k][r] / (right[r + 1] + left[j - r]);
+        N[k][r] = saved + right[r + 1] * temp;
+        saved = left[j - r] * temp;
+      }
+      N[k][j] = saved;
+    }
+    st[k] = s - p[k];
+    sd[k] = k == 0 ? m : strides[k];
+  }
+  for (i3 = 0; i3 <= p[3]; ++i3) {
+    w3 = N[3][i3]; o3 = (st[3] + i3) * sd[3];
+    for (i2 = 0; i2 <= p[2]; ++i2) {
+      w32 = w3 * N[2][i2]; o32 = o3 + (st[2] + i2) * sd[2];
+      for (i1 = 0; i1 <= p[1]; ++i1) {
+        w321 = w32 * N[1][i1]; o321 = o32 + (st[1] + i1) * sd[1];
+        for (i0 = 0; i0 <= p[0]; ++i0) {
+          ww = w321 * N[0][i0];
+          cf = c + o321 + (st[0] + i0) * m;
+          for (j = 0; j < m; ++j) ret[j] += ww * cf[j];
+        }
+      }
+    }
+  }
+}
+"""
+
+_LOOP = r"""
+#include <stdlib.h>
+int ductuav_rollout(const casadi_real *x0, const casadi_real *U, const casadi_real *W,
+                    casadi_real *X, long n) {
+  casadi_int sz_arg, sz_res, sz_iw, sz_w;
+  const casadi_real *arg[8];
+  casadi_real *res[8];
+  casadi_int *iw;
+  casadi_real *w;
+  const casadi_real *x = x0;
+  long i;
+  int flag = 0, mem;
+  STEP_work(&sz_arg, &sz_res, &sz_iw, &sz_w);
+  if (sz_arg > 8 || sz_res > 8) return -2;
+  iw = (casadi_int *) malloc(sizeof(casadi_int) * (sz_iw > 0 ? sz_iw : 1));
+  w = (casadi_real *) malloc(sizeof(casadi_real) * (sz_w > 0 ? sz_w : 1));
+  if (!iw || !w) { free(iw); free(w); return -3; }
+  STEP_incref();
+  mem = STEP_checkout();
+  for (i = 0; i < n && !flag; ++i) {
+    arg[0] = x; arg[1] = U + i * NU; arg[2] = W + i * NW;
+    res[0] = X + i * NX;
+    flag = STEP(arg, res, iw, w, mem);
+    x = X + i * NX;
+  }
+  STEP_release(mem);
+  STEP_decref();
+  free(iw); free(w);
+  return flag;
+}
+"""
+
+
+class CompileError(RuntimeError):
+    """The C compiler is missing or failed."""
+
+
+def cache_dir() -> Path:
+    """Folder of the compiled rollouts: ``$DUCTUAV_CACHE`` or ``~/.cache/ductuav``."""
+    return Path(os.environ.get("DUCTUAV_CACHE", Path.home() / ".cache" / "ductuav"))
+
+
+def _source(step: ca.Function) -> str:
+    name = step.name()
+    cg = ca.CodeGenerator("ductuav_rollout", {"with_header": False, "casadi_real": "double"})
+    cg.add(step)
+    code = _fast_boor(cg.dump())
+    loop = (_LOOP.replace("STEP", name).replace("NU", str(step.size1_in(1)))
+            .replace("NW", str(step.size1_in(2))).replace("NX", str(step.size1_out(0))))
+    return code + loop
+
+
+def _fast_boor(code: str) -> str:
+    """Swap casadi's ``casadi_nd_boor_eval`` for :data:`_BOOR_FAST` (unchanged code when the
+    generated source does not have the expected form)."""
+    head = "void casadi_nd_boor_eval("
+    i = code.find(head)
+    j = code.find("\n}\n", i)
+    if i < 0 or j < 0 or code.count(head) != 1:
+        return code
+    generic = code[i:j + 3].replace(head, "static void ductuav_boor_generic(", 1)
+    fast = _BOOR_FAST.replace("DUCTUAV_GENERIC", "ductuav_boor_generic")
+    return code[:i] + generic + fast + code[j + 3:]
+
+
+def _compile(src: str) -> Path:
+    digest = hashlib.sha256(src.encode()).hexdigest()[:20]
+    out = cache_dir() / f"rollout_{digest}.so"
+    if out.is_file():
+        return out
+    cc = os.environ.get("CC", "gcc")
+    if shutil.which(cc) is None:
+        raise CompileError(f"no C compiler {cc!r} on PATH (set $CC)")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
+        c_file = Path(tmp) / "rollout.c"
+        c_file.write_text(src)
+        so_tmp = Path(tmp) / "rollout.so"
+        proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", "-o", str(so_tmp), str(c_file),
+                               "-lm"], capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise CompileError(f"{cc} failed ({proc.returncode}): {proc.stderr[-2000:]}")
+        os.replace(so_tmp, out)
+    return out
+
+
+class CompiledRollout:
+    """``rollout(x0, U, W) -> X`` of a casadi step Function (x, u, w) -> x_next, in C.
+
+    Raises :class:`CompileError` when no compiler is available or compilation fails.
+    """
+
+    def __init__(self, step: ca.Function):
+        self.nx, self.nu, self.nw = step.size1_in(0), step.size1_in(1), step.size1_in(2)
+        self.path = _compile(_source(step))
+        self._lib = ctypes.CDLL(str(self.path))
+        fn = self._lib.ductuav_rollout
+        dp = ctypes.POINTER(ctypes.c_double)
+        fn.argtypes = [dp, dp, dp, dp, ctypes.c_long]
+        fn.restype = ctypes.c_int
+        self._fn = fn
+
+    def __call__(self, x0, U, W) -> np.ndarray:
+        """X (n, nx): the states after each of the n steps (x0 excluded)."""
+        x0 = np.ascontiguousarray(x0, float).ravel()
+        U = np.ascontiguousarray(U, float)
+        W = np.ascontiguousarray(W, float)
+        n = U.shape[0]
+        if x0.size != self.nx or U.shape != (n, self.nu) or W.shape != (n, self.nw):
+            raise ValueError(f"rollout: x0 ({self.nx},), U (n, {self.nu}), W (n, {self.nw}) "
+                             f"expected, got {x0.shape}, {U.shape}, {W.shape}")
+        X = np.empty((n, self.nx))
+        dp = ctypes.POINTER(ctypes.c_double)
+        flag = self._fn(x0.ctypes.data_as(dp), U.ctypes.data_as(dp), W.ctypes.data_as(dp),
+                        X.ctypes.data_as(dp), n)
+        if flag != 0:
+            raise RuntimeError(f"compiled rollout failed with code {flag}")
+        return X
