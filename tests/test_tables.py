@@ -448,6 +448,40 @@ def test_speed_aoa_and_jacobian_at_rest(cubic_table):
     assert jac[4, 1] == pytest.approx(2.0 / 1e-3)      # d alpha / dw = 2 / eps at rest
 
 
+def test_hover_derivatives_are_the_cartesian_slopes(cubic_table):
+    """At rest the loads' derivatives w.r.t. (u, w) are the table's first-order Cartesian
+    slopes (the synthetic coefficients are P0 + P1 mu_x + P2 mu_z + O(mu^2) at k = 1), not the
+    zero of the regularised polar map; numpy and casadi agree; grid values are untouched."""
+    from _synthetic_case import _P
+
+    t = cubic_table
+    om = 7000.0 * np.pi / 30
+    vt = om * t.radius
+    u, w = ca.SX.sym("u"), ca.SX.sym("w")
+    ld = t.loads(u, w, om, om)
+    scale = t.rho * np.pi * t.radius**2 * vt**2
+    names = ("front_Fx", "front_Fz", "aft_Fy", "body_Fz")
+    out = ca.vertcat(*[ld[n] for n in names]) / scale
+    J = np.asarray(ca.Function("J", [u, w], [ca.jacobian(out, ca.vertcat(u, w))])(0.0, 0.0))
+    idx = [t.channel_index(n) for n in names]
+    np.testing.assert_allclose(J[:, 0] * vt, _P[1, idx], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(J[:, 1] * vt, _P[2, idx], rtol=1e-6, atol=1e-9)
+    a, b, rms = t.hover_slopes
+    assert rms.shape == a.shape and np.all(np.isfinite(rms))
+    # a finite difference over 1 cm/s sees the same slope, numpy path too
+    h = 0.01
+    f0 = np.array([t.loads(0.0, 0.0, om, om)[n] for n in names]) / scale
+    fu = np.array([t.loads(h, 0.0, om, om)[n] for n in names]) / scale
+    fw = np.array([t.loads(0.0, h, om, om)[n] for n in names]) / scale
+    np.testing.assert_allclose((fu - f0) / h * vt, _P[1, idx], rtol=2e-2, atol=1e-5)
+    np.testing.assert_allclose((fw - f0) / h * vt, _P[2, idx], rtol=2e-2, atol=1e-5)
+    # beyond mu_b the term is exactly off: a grid point is reproduced
+    V = 0.05 * vt
+    s = np.sqrt((V + 1e-3) ** 2 - 1e-6)
+    got = t.loads(s, 0.0, om, om)["front_Fz"] / scale
+    assert got == pytest.approx(t.coefficient_array(0.05, 0.0, 1.0)[idx[1]], rel=1e-10)
+
+
 def test_loads_numpy_equals_casadi_and_scaling(cubic_table, vehicle):
     t = cubic_table
     u, w, of, oa = 12.0, -3.0, 800.0, 760.0

@@ -10,6 +10,20 @@ CLAMPED to the box [mu_0, mu_n] x [alpha_0, alpha_n] x [k_0, k_n] first (``fmin`
 continuous, zero gradient across the clamped direction outside). The numpy path also issues an
 :class:`OutOfTableWarning`; the casadi path cannot warn (symbolic), so an optimiser sees the edge
 value. Rearward flight (u < 0) gives |alpha| > 90 deg and is clamped to the alpha edges.
+
+Hover. In polar axes (mu, alpha) a smooth load c(u, w) reads c_0 + mu s(alpha) + O(mu^2) with
+the directional slope s(alpha) = a cos(alpha) + b sin(alpha); the regularised polar map
+(:func:`speed_aoa`) has zero derivative at u = w = 0, which would zero every speed derivative
+of a hover linearisation (X_u, Z_w, M_q ...). :meth:`AeroTable.loads` therefore adds the
+Cartesian first-order term near hover::
+
+    c = c_tab(mu, alpha, k) + beta(mu) [a(k) (mu_x - mu cos alpha) + b(k) (mu_z - mu sin alpha)]
+
+mu_x, mu_z = (u, w) / (Omega_f R); a(k), b(k): least-squares fit of the table's slope
+d c_tab / d mu at mu = 0 over the alpha nodes, per k node, interpolated in k (the same B-spline
+scheme); beta = (1 - (mu / mu_b)^2)^3 for mu < mu_b = :data:`HOVER_BLEND_MU`, 0 beyond (C2).
+The bracket is a u' + b w' at rest and O(eps) (1e-5 of the slope) beyond, and zero for
+mu >= mu_b: grid values are untouched, and d c / d(mu_x, mu_z) at rest = (a, b).
 """
 
 from __future__ import annotations
@@ -24,6 +38,8 @@ import numpy as np
 from .store import channel_kind, channel_scale
 
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+#: advance ratio below which the hover first-order term is blended in (module docstring)
+HOVER_BLEND_MU = 0.005
 
 
 class OutOfTableWarning(UserWarning):
@@ -134,6 +150,40 @@ class AeroTable:
         return ca.Function("aero_coefficients", [mu, al, k], [self._interpolant(x)],
                            ["mu", "alpha", "k"], ["c"])
 
+    @cached_property
+    def hover_slopes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(a, b, rms) each (nk, nch): the least-squares fit d c_tab / d mu (mu = 0, alpha_j,
+        k_l) = a_l cos(alpha_j) + b_l sin(alpha_j) over the alpha nodes, and its RMS residual
+        (module docstring). Zeros when the table has no mu = 0 row."""
+        nmu, na, nk = self.shape
+        nch = len(self.channels)
+        if self.mu[0] != 0.0:
+            z = np.zeros((nk, nch))
+            return z, z.copy(), z.copy()
+        x = ca.MX.sym("x", 3)
+        dmu = ca.Function("dmu", [x], [ca.jacobian(self._interpolant(x), x)[:, 0]])
+        al, kk = np.meshgrid(self.alpha, self.k, indexing="ij")
+        pts = np.stack([np.zeros(al.size), al.ravel(), kk.ravel()])
+        S = np.asarray(dmu.map(al.size)(pts)).T.reshape(na, nk, nch)
+        basis = np.stack([np.cos(self.alpha), np.sin(self.alpha)], axis=1)   # (na, 2)
+        a, b, rms = (np.zeros((nk, nch)) for _ in range(3))
+        for lk in range(nk):
+            coef, *_ = np.linalg.lstsq(basis, S[:, lk, :], rcond=None)
+            a[lk], b[lk] = coef
+            rms[lk] = np.sqrt(np.mean((basis @ coef - S[:, lk, :]) ** 2, axis=0))
+        return a, b, rms
+
+    @cached_property
+    def _hover_function(self) -> ca.Function:
+        """casadi Function k -> [a(k); b(k)] (2 nch,), k clamped to the box."""
+        a, b, _ = self.hover_slopes
+        k = ca.MX.sym("k")
+        kc = ca.fmin(ca.fmax(k, self.k[0]), self.k[-1])
+        vals = np.concatenate([a, b], axis=1)                  # (nk, 2 nch)
+        ip = ca.interpolant("hover", "bspline", [self.k], vals.ravel(order="C"),
+                            {"degree": [_degree(self.k.size)]})
+        return ca.Function("hover_slopes", [k], [ip(kc)], ["k"], ["ab"])
+
     def casadi_coefficients(self) -> ca.Function:
         """casadi Function (mu, alpha [rad], k) -> c (nch,), inputs clamped to the box.
 
@@ -215,13 +265,29 @@ class AeroTable:
         V, alpha = speed_aoa(u, w)
         mu = V / (omega_front * R)
         k = omega_aft / omega_front
+        mu_x, mu_z = u / (omega_front * R), w / (omega_front * R)
+        nch = len(self.channels)
         if symbolic:
             c = self._function(mu, alpha, k)
+            if self.mu[0] == 0.0:
+                ab = self._hover_function(k)
+                beta = ca.fmax(0.0, 1.0 - (mu / HOVER_BLEND_MU) ** 2) ** 3
+                c = c + beta * (ab[:nch] * (mu_x - mu * ca.cos(alpha))
+                                + ab[nch:] * (mu_z - mu * ca.sin(alpha)))
 
             def col(i):
                 return c[i]
         else:
             arr = self.coefficient_array(mu, alpha, k)
+            if self.mu[0] == 0.0:
+                kk = np.clip(np.asarray(k, float), self.k[0], self.k[-1])
+                ab = np.asarray(self._hover_function(kk.reshape(1, -1))).T.reshape(
+                    kk.shape + (2 * nch,))
+                beta = (np.maximum(0.0, 1.0 - (np.asarray(mu) / HOVER_BLEND_MU) ** 2) ** 3)
+                ex = (np.asarray(mu_x - mu * np.cos(alpha)))[..., None]
+                ez = (np.asarray(mu_z - mu * np.sin(alpha)))[..., None]
+                arr = arr + np.asarray(beta)[..., None] * (ab[..., :nch] * ex
+                                                           + ab[..., nch:] * ez)
 
             def col(i):
                 return arr[..., i]
