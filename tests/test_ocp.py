@@ -78,6 +78,13 @@ def test_resimulation_matches_and_respects_constraints(forward, model):
     assert v["rpm_rate_rpm_per_s"] < 0.01 * lim.omega_rate_max * 30 / np.pi
     assert v["rpm_cmd"] < 0.01 and v["power_W"] == 0.0 and v["vane_deg"] == 0.0
     assert v["table_k"] == 0.0 and v["table_mu"] == 0.0
+    # closed loop (the schedule + a SAS tracking the OCP's attitude) agrees at least as well
+    dc = r.deviation_closed
+    assert r.within_tolerance_closed
+    assert dc["pitch_deg"] < 1.0 and dc["roll_deg"] < 3.0 and dc["speed_m_s"] < 0.15
+    assert r.resim_closed.finite and r.violations_closed["altitude_band_m"] < 0.01
+    s = r.summary()
+    assert s["within_tolerance_closed_loop"] and "position_m" in s["deviation_closed_loop"]
 
 
 def test_energy_below_naive_schedule(forward):

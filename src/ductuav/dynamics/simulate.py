@@ -134,13 +134,16 @@ def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step", opts=No
 class RateSAS:
     """Stability augmentation (continuous, inside the RK4 step), SI gains::
 
-        d omega_cmd_front = -(k_q q + k_theta (theta - theta_ref)),  d omega_cmd_aft = -that
+        d omega_cmd_front = -(k_q (q - q_ref) + k_theta (theta - theta_ref)),  aft: -that
         d vane_common     =  k_p p + k_phi (phi - phi_ref)
         d vane_diff       = -k_r r
 
     k_q [rad/s per rad/s], k_theta [rad/s per rad], k_p, k_r [rad per rad/s], k_phi [-]. Signs:
     front-fan RPM up pitches nose-up; a + common vane rolls left (side force below the CG); a +
-    differential vane yaws right. Zero gains: open loop."""
+    differential vane yaws right. Zero gains: open loop. The references (theta_ref, q_ref,
+    phi_ref) [rad, rad/s, rad] are inputs of the step (:data:`N_REF`): constant
+    ``theta_ref``/``phi_ref`` (q_ref = 0) by default, or a tracked trajectory
+    (``Simulator.rollout(..., ref=...)``)."""
 
     k_q: float = 0.0
     k_theta: float = 0.0
@@ -150,12 +153,22 @@ class RateSAS:
     theta_ref: float = 0.0
     phi_ref: float = 0.0
 
-    def law(self, x, u):
+    @property
+    def default_ref(self) -> np.ndarray:
+        """(theta_ref, q_ref, phi_ref) of the constant references."""
+        return np.array([self.theta_ref, 0.0, self.phi_ref])
+
+    def law(self, x, u, ref):
+        """Total controls from the state x, the commands u and ref (theta, q, phi)."""
         from .rigid_body import euler_from_quat
         phi, theta, _ = euler_from_quat(x[QUAT])
-        dm = -(self.k_q * x[11] + self.k_theta * (theta - self.theta_ref))
-        return u + ca.vertcat(dm, -dm, self.k_p * x[10] + self.k_phi * (phi - self.phi_ref),
+        dm = -(self.k_q * (x[11] - ref[1]) + self.k_theta * (theta - ref[0]))
+        return u + ca.vertcat(dm, -dm, self.k_p * x[10] + self.k_phi * (phi - ref[2]),
                               -self.k_r * x[12], 0)
+
+
+#: number of SAS reference inputs (theta_ref, q_ref, phi_ref)
+N_REF = 3
 
 
 class Simulator:
@@ -171,9 +184,9 @@ class Simulator:
             raise ConfigError(f"dt = {dt} s must be > 0")
         self.model, self.dt, self.sas = model, float(dt), sas
         x = ca.SX.sym("x", N_STATE)
-        u = ca.SX.sym("u", N_CONTROL)
+        u = ca.SX.sym("u", N_CONTROL + (N_REF if sas is not None else 0))
         w = ca.SX.sym("w", 3)
-        u_tot = sas.law(x, u) if sas is not None else u
+        u_tot = sas.law(x, u[:N_CONTROL], u[N_CONTROL:]) if sas is not None else u
         self.control_law = ca.Function("control_law", [x, u], [u_tot])
         f = ca.Function("f_closed", [x, u, w], [model.f(x, u_tot, w)])
         self.step = rk4_step_function(f, self.dt)
@@ -193,8 +206,21 @@ class Simulator:
             self._rolls[n] = self.step.mapaccum("rollout", n)
         return self._rolls[n]
 
-    def rollout(self, x0, U, W=None) -> np.ndarray:
+    def extend(self, U, ref=None) -> np.ndarray:
+        """Controls (n, 5) with the SAS references appended (n, 8) when there is a SAS: ``ref``
+        (n, 3) (theta, q, phi) or the SAS's constant ones."""
         U = np.atleast_2d(np.asarray(U, float))
+        if self.sas is None:
+            if ref is not None:
+                raise ConfigError("ref given but the simulator has no SAS")
+            return U
+        R = (np.tile(self.sas.default_ref, (U.shape[0], 1)) if ref is None
+             else np.asarray(ref, float).reshape(U.shape[0], N_REF))
+        return np.hstack([U, R])
+
+    def rollout(self, x0, U, W=None, ref=None) -> np.ndarray:
+        """X (n+1, 15) from x0 under U (n, 5), wind W (n, 3) and SAS references ref (n, 3)."""
+        U = self.extend(U, ref)
         n = U.shape[0]
         W = np.zeros((n, 3)) if W is None else np.asarray(W, float)
         if self._compiled is not None:
@@ -276,7 +302,7 @@ def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, sign
     X = sim.rollout(np.asarray(x0, float), U[:-1], W[:-1])
     finite = bool(np.all(np.isfinite(X)))
     if sim.sas is not None:
-        U = np.asarray(sim.control_law.map(n + 1)(np.nan_to_num(X.T), U.T)).T
+        U = np.asarray(sim.control_law.map(n + 1)(np.nan_to_num(X.T), sim.extend(U).T)).T
     outs = model.outputs(np.nan_to_num(X.T), U.T, W.T)
     qerr = float(np.nanmax(np.abs(np.linalg.norm(X[:, QUAT], axis=1) - 1.0)))
     res = SimResult(t, X, U, W, outs, float(dt), qerr, finite, sim.jit)
@@ -292,6 +318,6 @@ def simulate_trim(model: FlightModel, trim, duration: float, dt: float, **kw) ->
     return simulate(model, trim.state, trim.control, duration, dt, **kw)
 
 
-__all__ = ["CHANNELS", "Doublet", "N_CONTROL", "N_STATE", "RateSAS", "Schedule", "SimResult",
+__all__ = ["CHANNELS", "Doublet", "N_CONTROL", "N_REF", "N_STATE", "RateSAS", "Schedule", "SimResult",
            "Simulator",
            "Step", "control_history", "rk4_step_function", "simulate", "simulate_trim"]

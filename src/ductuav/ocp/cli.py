@@ -55,6 +55,12 @@ def cmd_optimize(args) -> int:
             print(f"  re-simulation (6-DOF, open loop): max deviation position "
                   f"{d['position_m']:.3f} m, speed {d['speed_m_s']:.3f} m/s, pitch "
                   f"{d['pitch_deg']:.3f} deg, roll {d['roll_deg']:.3f} deg")
+        if res.deviation_closed:
+            d = res.deviation_closed
+            print(f"  re-simulation (6-DOF, attitude-tracking SAS): max deviation position "
+                  f"{d['position_m']:.3f} m, speed {d['speed_m_s']:.3f} m/s, pitch "
+                  f"{d['pitch_deg']:.3f} deg, roll {d['roll_deg']:.3f} deg "
+                  f"({'within' if res.within_tolerance_closed else 'NOT within'} tolerance)")
         if res.naive:
             n = res.naive
             print(f"  naive (trim sweep, constant acceleration) over {n['final_time_s']:.2f} s: "

@@ -54,6 +54,11 @@ dotted key; every key but ``problem.name`` and ``transition.speed_end_m_s`` has 
     tol_position_m = 0.5                   # OCP vs re-simulation over the horizon
     tol_speed_m_s = 0.3
     tol_pitch_deg = 2.0
+    sas_pitch_rpm_per_dps = 5.0            # tracking SAS of the closed-loop re-simulation
+    sas_pitch_rpm_per_deg = 10.0           # (RateSAS: theta, q follow the OCP; phi -> 0)
+    sas_roll_deg_per_dps = 0.3
+    sas_roll_deg_per_deg = 0.6
+    sas_yaw_deg_per_dps = 0.3
 
 Defaults that depend on the vehicle (motor and effector limits) are ``None`` here and filled
 in by :func:`ductuav.ocp.transition.resolve_limits`.
@@ -116,6 +121,7 @@ class TransitionProblem:
     tol_position: float = 0.5
     tol_speed: float = 0.3
     tol_pitch: float = float(np.radians(2.0))
+    sas_gains: tuple[float, float, float, float, float] = (5.0, 10.0, 0.3, 0.6, 0.3)
     table: str | None = None
     source: str = "<defaults>"
     raw: dict = field(default_factory=dict, repr=False)
@@ -181,9 +187,15 @@ class TransitionProblem:
             "hessian": self.hessian,
             "resim_substeps": self.resim_substeps, "tol_position_m": self.tol_position,
             "tol_speed_m_s": self.tol_speed, "tol_pitch_deg": float(d(self.tol_pitch)),
+            **dict(zip(SAS_KEYS, self.sas_gains, strict=True)),
             "table": self.table, "source": self.source,
         }
 
+
+
+#: [check] keys of the tracking SAS gains, in RateSAS order (k_q, k_theta, k_p, k_phi, k_r)
+SAS_KEYS = ("sas_pitch_rpm_per_dps", "sas_pitch_rpm_per_deg", "sas_roll_deg_per_dps",
+            "sas_roll_deg_per_deg", "sas_yaw_deg_per_dps")
 
 
 def load_problem(path) -> TransitionProblem:
@@ -276,6 +288,8 @@ def load_problem(path) -> TransitionProblem:
         kw["tol_speed"] = ch.float("tol_speed_m_s", 0.0, 1e3, default=0.3, lo_open=True)
         kw["tol_pitch"] = float(np.radians(ch.float("tol_pitch_deg", 0.0, 90.0, default=2.0,
                                                     lo_open=True)))
+        kw["sas_gains"] = tuple(ch.float(key, 0.0, 1e3, default=dflt) for key, dflt in
+                                zip(SAS_KEYS, TransitionProblem.sas_gains, strict=True))
         ch.done()
     root.done()
     return TransitionProblem(**kw)

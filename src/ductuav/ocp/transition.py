@@ -44,11 +44,14 @@ its guess; defects by the state scales, accelerations by g, motor rates by 0.1 O
 *Initial guess.* The level trim sweep (continuation from hover, :func:`trim_sweep`) interpolated
 along a constant-acceleration speed profile over T_guess = |dV| / guess_accel.
 
-*Check.* The optimal controls are re-simulated open loop, piecewise constant, on the FULL
-6-DOF model (:class:`~ductuav.dynamics.simulate.Simulator`, RK4, max(resim_substeps,
-dt / (tau_m / 4)) steps per interval); the deviation over the horizon and the constraint
-violations on that path are reported, and the energy is compared with the naive schedule (the
-trim sweep at constant acceleration, see :func:`check_transition`).
+*Check.* The optimal controls are re-simulated, piecewise constant, on the FULL 6-DOF model
+(:class:`~ductuav.dynamics.simulate.Simulator`, RK4, max(resim_substeps, dt / (tau_m / 4))
+steps per interval), open loop and closed loop (the schedule as feed-forward plus a
+:class:`~ductuav.dynamics.simulate.RateSAS` tracking the OCP's theta(t), q(t) and phi = 0, gains
+from [check]: the vehicle is unstable in hover, so an open-loop path drifts whatever the
+schedule); the deviation over the horizon and the constraint violations on both paths are
+reported, and the energy is compared with the naive schedule (the trim sweep at constant
+acceleration, see :func:`check_transition`).
 """
 
 from __future__ import annotations
@@ -214,7 +217,10 @@ class TransitionResult:
     |OCP - re-simulation| at the nodes over the horizon (position_m, speed_m_s, pitch_deg,
     roll_deg, yaw_deg, rpm) and at the final node (final_*); violations: max constraint
     excess on the re-simulated path (0 = satisfied; units in the keys); naive: the naive
-    schedule's energy_J, quasi_static_energy_J, final speed/pitch errors.
+    schedule's energy_J, quasi_static_energy_J, final speed/pitch errors. resim_closed,
+    deviation_closed, violations_closed, within_tolerance_closed: the same for the closed-loop
+    re-simulation (the schedule as feed-forward plus a RateSAS tracking the OCP's theta, q and
+    phi = 0; :func:`check_transition`).
     """
 
     converged: bool
@@ -240,6 +246,10 @@ class TransitionResult:
     within_tolerance: bool = False
     violations: dict = field(default_factory=dict)
     naive: dict = field(default_factory=dict)
+    resim_closed: object = field(default=None, repr=False)
+    deviation_closed: dict = field(default_factory=dict)
+    violations_closed: dict = field(default_factory=dict)
+    within_tolerance_closed: bool = False
     trim_start: object = field(default=None, repr=False)
     trim_end: object = field(default=None, repr=False)
     final_residual: dict = field(default_factory=dict)
@@ -271,7 +281,11 @@ class TransitionResult:
                 "scheme": self.scheme, "speed_start_m_s": self.problem.speed_start,
                 "speed_end_m_s": self.problem.speed_end, "deviation": dict(self.deviation),
                 "within_tolerance": self.within_tolerance,
-                "violations": dict(self.violations), "naive": dict(self.naive),
+                "violations": dict(self.violations),
+                "deviation_closed_loop": dict(self.deviation_closed),
+                "within_tolerance_closed_loop": self.within_tolerance_closed,
+                "violations_closed_loop": dict(self.violations_closed),
+                "naive": dict(self.naive),
                 "final_residual": dict(self.final_residual)}
 
 
@@ -557,13 +571,6 @@ def _sim_result(model, t, X15, U, dt, jit=False):
                      bool(np.all(np.isfinite(X15))), jit)
 
 
-def rollout(model, x0_15, U_steps, h, simulator=None):
-    """Open-loop full-model RK4 rollout of piecewise-constant controls (n, 5) at step h."""
-    from ..dynamics.simulate import Simulator
-    sim = simulator or Simulator(model, h)
-    return sim.rollout(x0_15, U_steps)
-
-
 def path_violations(model, problem: TransitionProblem, limits: Limits, sim, down0: float
                     ) -> dict:
     """Max constraint excess (>= 0) on a simulated path (a SimResult), units in the keys."""
@@ -704,22 +711,37 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
     (:func:`naive_schedule`: the trim sweep at constant acceleration, quasi-steady) over the
     naive time T_n = max(T*, |dV| / guess_accel) and over T*, and (``same_time``) with the
     optimum at the final time fixed to T_n (one more solve)."""
-    from ..dynamics.simulate import Simulator
     p = res.problem
     N = res.intervals
     dt = res.final_time_s / N
     K = max(p.resim_substeps, int(np.ceil(dt / (0.25 * model.tau_m))))
     h = dt / K
-    sim = Simulator(model, h)
     U_steps = np.repeat(res.controls, K, axis=0)
     x0 = res.states_full[0]
-    Xs = sim.rollout(x0, U_steps)
     t_f = np.arange(N * K + 1) * h
-    rs = _sim_result(model, t_f, Xs, U_steps, h)
-    dev = deviation(res.states_full, Xs[::K])
-    ok = (dev["position_m"] <= p.tol_position and dev["speed_m_s"] <= p.tol_speed
-          and dev["pitch_deg"] <= np.degrees(p.tol_pitch))
-    viol = path_violations(model, p, ocp.limits, rs, down0=float(x0[2]))
+    down0 = float(x0[2])
+
+    def within(dev):
+        return bool(dev["position_m"] <= p.tol_position and dev["speed_m_s"] <= p.tol_speed
+                    and dev["pitch_deg"] <= np.degrees(p.tol_pitch))
+
+    sims = []
+    for sas in (None, tracking_sas(p)):
+        ref = None
+        if sas is not None:       # theta, q of the OCP at the step starts, phi = 0
+            ts = t_f[:-1]
+            ref = np.stack([np.interp(ts, res.t, res.states[:, 2]),
+                            np.interp(ts, res.t, res.states[:, 5]), np.zeros_like(ts)], 1)
+        sim = _simulator(model, h, sas)
+        Xs = sim.rollout(x0, U_steps, ref=ref)
+        U_tot = (np.asarray(sim.control_law.map(len(ref))(np.nan_to_num(Xs[:-1].T),
+                                                           sim.extend(U_steps, ref).T)).T
+                 if sas is not None else U_steps)
+        rs = _sim_result(model, t_f, Xs, U_tot, h)
+        dev = deviation(res.states_full, Xs[::K])
+        sims.append((rs, Xs, dev, path_violations(model, p, ocp.limits, rs, down0=down0)))
+    (rs, Xs, dev, viol), (rs_c, _, dev_c, viol_c) = sims
+    ok = within(dev)
     # naive: the trim sweep at constant acceleration, quasi-steady (accelerated trims), over
     # the naive time |dV| / guess_accel (or T* when longer) and over T*; the optimum with the
     # final time fixed to the naive time makes the same-time comparison
@@ -750,7 +772,26 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
         naive["saving_same_time_J"] = naive["energy_J"] - naive["optimal_same_time_energy_J"]
     naive["saving_J"] = naive["energy_J"] - res.energy_J
     return replace(res, resim=rs, resim_states=Xs, deviation=dev, within_tolerance=bool(ok),
-                   violations=viol, naive=naive)
+                   violations=viol, naive=naive, resim_closed=rs_c, deviation_closed=dev_c,
+                   violations_closed=viol_c, within_tolerance_closed=within(dev_c))
+
+
+def tracking_sas(problem: TransitionProblem):
+    """The closed-loop check's RateSAS from the problem's [check] gains (edge units -> SI)."""
+    from ..dynamics.simulate import RateSAS
+    kq, kth, kp, kphi, kr = problem.sas_gains
+    deg = np.radians(1.0)
+    return RateSAS(k_q=kq * RPM / deg, k_theta=kth * RPM / deg, k_p=kp, k_phi=kphi, k_r=kr)
+
+
+def _simulator(model, h, sas):
+    """A compiled simulator (interpreted, silently, where no C compiler is available)."""
+    import warnings
+
+    from ..dynamics.simulate import Simulator
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return Simulator(model, h, jit=True, sas=sas)
 
 
 # --- output files ---------------------------------------------------------------------------------
