@@ -318,6 +318,6 @@ def simulate_trim(model: FlightModel, trim, duration: float, dt: float, **kw) ->
     return simulate(model, trim.state, trim.control, duration, dt, **kw)
 
 
-__all__ = ["CHANNELS", "Doublet", "N_CONTROL", "N_REF", "N_STATE", "RateSAS", "Schedule", "SimResult",
-           "Simulator",
-           "Step", "control_history", "rk4_step_function", "simulate", "simulate_trim"]
+__all__ = ["CHANNELS", "Doublet", "N_CONTROL", "N_REF", "N_STATE", "RateSAS", "Schedule",
+           "SimResult", "Simulator", "Step", "control_history", "rk4_step_function", "simulate",
+           "simulate_trim"]
