@@ -71,33 +71,29 @@ def main(argv=None) -> int:
     print(f"sweep 0:20:0.5 m/s: {t_sw:.2f} s, {len(sw.results)} points, "
           f"{'complete' if sw.complete else f'stopped at {sw.failed_speed:g} m/s'}")
 
-    for jit in (False, True):
-        t0 = time.perf_counter()
-        sim = Simulator(model, 0.005, jit=jit)
-        build = time.perf_counter() - t0
-        simulate_trim(model, h, 1.0, 0.005, simulator=sim)      # builds the mapaccum
-        t0 = time.perf_counter()
-        r = simulate_trim(model, h, 60.0, 0.005, simulator=sim)
-        wall = time.perf_counter() - t0
-        print(f"simulation 60 s at dt 5 ms ({'JIT' if r.jit else 'interpreted'}, step build "
-              f"{build:.2f} s): {wall:.2f} s wall, real-time factor {60.0 / wall:.0f}x")
-
-    # larger RK4 steps: the fastest mode is the motor's 1/tau = 20 1/s (dt lambda = 0.4 at
-    # 20 ms, inside RK4's stability region); accuracy from a 2 s collective-RPM step response
+    # 60 s from hover trim, interpreted casadi mapaccum (baseline) vs the compiled C rollout;
+    # the fastest mode is the motor's 1/tau = 20 1/s (dt lambda = 0.4 at 20 ms, inside RK4's
+    # stability region); accuracy from a 2 s collective-RPM step response against dt 5 ms
     step = [Step("rpm_front", 0.5, 30.0), Step("rpm_aft", 0.5, 30.0)]
     ref = simulate(model, h.state, h.control, 2.0, 0.005, signals=step)
-    for dt in (0.01, 0.02, 0.04):
-        sim = Simulator(model, dt)
-        simulate_trim(model, h, 1.0, dt, simulator=sim)
-        t0 = time.perf_counter()
-        simulate_trim(model, h, 60.0, dt, simulator=sim)
-        wall = time.perf_counter() - t0
-        r = simulate(model, h.state, h.control, 2.0, dt, signals=step)
+    print("dt [ms]  interpreted RTF  compiled RTF  ratio  step build+compile [s]  "
+          "max|w err| vs dt 5 ms [m/s]")
+    for dt in (0.005, 0.01, 0.02, 0.04):
+        rtf = {}
+        for jit in (False, True):
+            t0 = time.perf_counter()
+            sim = Simulator(model, dt, jit=jit)
+            build = time.perf_counter() - t0
+            simulate_trim(model, h, 1.0, dt, simulator=sim)      # warm-up (mapaccum build)
+            wall = _best(lambda dt=dt, sim=sim: simulate_trim(model, h, 60.0, dt, simulator=sim), 3)
+            rtf[jit] = 60.0 / wall
+        r = simulate(model, h.state, h.control, 2.0, dt, signals=step, simulator=sim)
         k = int(round(dt / 0.005))
         err = np.max(np.abs(r.x[:, 9] - ref.x[::k, 9]))
-        print(f"simulation 60 s at dt {1e3 * dt:.0f} ms (interpreted): {wall:.2f} s wall, "
-              f"real-time factor {60.0 / wall:.0f}x; max |w| error vs dt 5 ms on a 2 s RPM "
-              f"step {err:.2e} m/s (peak |w| {np.max(np.abs(ref.x[:, 9])):.2f} m/s)")
+        print(f"{1e3 * dt:7.0f}  {rtf[False]:15.0f}  {rtf[True]:12.0f}  "
+              f"{rtf[True] / rtf[False]:5.1f}  {build:22.2f}  {err:.2e}"
+              + ("" if sim.jit else "  (compiled rollout unavailable: interpreted)"))
+    print(f"(peak |w| of the step response {np.max(np.abs(ref.x[:, 9])):.2f} m/s)")
     return 0
 
 

@@ -79,6 +79,11 @@ def test_compiled_rollout_matches_interpreted(model):
     Xc, Xi = sim_c.rollout(t.state, U), sim_i.rollout(t.state, U)
     assert np.max(np.abs(Xc - Xi)) < 1e-9 * np.max(np.abs(Xi))
     assert np.max(np.abs(Xi[-1, 7:10])) > 0.1          # it moved
+    W = np.zeros((201, 3))
+    Ue = np.vstack([U, U[-1:]])
+    oc, oi = sim_c.outputs(Xc, Ue, W), sim_i.outputs(Xc, Ue, W)
+    for name in model.OUTPUT_NAMES:
+        np.testing.assert_allclose(oc[name], oi[name], rtol=1e-12, atol=1e-12)
 
 
 def test_compiled_rollout_falls_back_with_warning(model, tmp_path, monkeypatch):

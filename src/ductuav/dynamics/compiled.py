@@ -1,12 +1,14 @@
-"""A compiled rollout: casadi C code of one integrator step, looped in C, loaded with ctypes.
+"""Compiled loops: casadi C code of one function, looped in C, loaded with ctypes.
 
-casadi's ``mapaccum`` costs about as much per step as the step itself (the table B-splines and
-~700 SX instructions); here the loop ``x_{n+1} = step(x_n, u_n, w_n)`` runs in C around the
-step's generated code (``casadi.CodeGenerator``, B-spline evaluation included)::
+casadi's ``mapaccum``/``map`` of the flight model spend most of their time in the generic
+B-spline evaluation of the table and the virtual machine; here the loop runs in C around the
+function's generated code (``casadi.CodeGenerator``, with a faster B-spline evaluation)::
 
-    int ductuav_rollout(const double *x0, const double *U, const double *W, double *X, long n)
+    int ductuav_loop(const double *X0, const double *U, const double *W, double *Y, long n)
 
-U (n, nu), W (n, nw), X (n, nx), all row-major. The shared library is compiled once with the
+:class:`CompiledRollout` chains a step (x, u, w) -> x_next: Y[i] = f(Y[i-1], U[i], W[i]) from
+X0 = x0; :class:`CompiledMap` maps a function (x, u, w) -> y: Y[i] = f(X0[i], U[i], W[i]).
+All arrays row-major: U (n, nu), W (n, nw), Y (n, ny). The shared library is compiled once with the
 system C compiler (``$CC``, default ``gcc``, ``-O3``) into a cache folder keyed by the SHA-256 of
 the generated source (``$DUCTUAV_CACHE`` or ``~/.cache/ductuav``), written atomically so parallel
 processes never load a half-written file.
@@ -97,14 +99,14 @@ void casadi_nd_boor_eval(casadi_real* ret, casadi_int n_dims, const casadi_real*
 
 _LOOP = r"""
 #include <stdlib.h>
-int ductuav_rollout(const casadi_real *x0, const casadi_real *U, const casadi_real *W,
-                    casadi_real *X, long n) {
+int ductuav_loop(const casadi_real *X0, const casadi_real *U, const casadi_real *W,
+                 casadi_real *X, long n) {
   casadi_int sz_arg, sz_res, sz_iw, sz_w;
   const casadi_real *arg[8];
   casadi_real *res[8];
   casadi_int *iw;
   casadi_real *w;
-  const casadi_real *x = x0;
+  const casadi_real *x = X0;
   long i;
   int flag = 0, mem;
   STEP_work(&sz_arg, &sz_res, &sz_iw, &sz_w);
@@ -115,7 +117,7 @@ int ductuav_rollout(const casadi_real *x0, const casadi_real *U, const casadi_re
   STEP_incref();
   mem = STEP_checkout();
   for (i = 0; i < n && !flag; ++i) {
-    arg[0] = x; arg[1] = U + i * NU; arg[2] = W + i * NW;
+    arg[0] = CHAIN ? x : X0 + i * NIN; arg[1] = U + i * NU; arg[2] = W + i * NW;
     res[0] = X + i * NX;
     flag = STEP(arg, res, iw, w, mem);
     x = X + i * NX;
@@ -137,13 +139,14 @@ def cache_dir() -> Path:
     return Path(os.environ.get("DUCTUAV_CACHE", Path.home() / ".cache" / "ductuav"))
 
 
-def _source(step: ca.Function) -> str:
+def _source(step: ca.Function, chain: bool) -> str:
     name = step.name()
     cg = ca.CodeGenerator("ductuav_rollout", {"with_header": False, "casadi_real": "double"})
     cg.add(step)
     code = _fast_boor(cg.dump())
-    loop = (_LOOP.replace("STEP", name).replace("NU", str(step.size1_in(1)))
-            .replace("NW", str(step.size1_in(2))).replace("NX", str(step.size1_out(0))))
+    loop = (_LOOP.replace("STEP", name).replace("CHAIN", "1" if chain else "0")
+            .replace("NU", str(step.size1_in(1))).replace("NW", str(step.size1_in(2)))
+            .replace("NIN", str(step.size1_in(0))).replace("NX", str(step.size1_out(0))))
     return code + loop
 
 
@@ -181,35 +184,67 @@ def _compile(src: str) -> Path:
     return out
 
 
-class CompiledRollout:
+class _CompiledLoop:
+    chain = True
+
+    def __init__(self, fn: ca.Function):
+        if fn.n_in() != 3 or fn.n_out() != 1:
+            raise ValueError(f"{fn.name()}: a compiled loop needs (x, u, w) -> y")
+        self.nx, self.nu, self.nw = fn.size1_in(0), fn.size1_in(1), fn.size1_in(2)
+        self.ny = fn.size1_out(0)
+        if self.chain and self.ny != self.nx:
+            raise ValueError(f"{fn.name()}: a rollout step maps x ({self.nx}) to x ({self.ny})")
+        self.path = _compile(_source(fn, self.chain))
+        self._lib = ctypes.CDLL(str(self.path))
+        f = self._lib.ductuav_loop
+        dp = ctypes.POINTER(ctypes.c_double)
+        f.argtypes = [dp, dp, dp, dp, ctypes.c_long]
+        f.restype = ctypes.c_int
+        self._fn = f
+
+    def _run(self, X0, U, W, n) -> np.ndarray:
+        Y = np.empty((n, self.ny))
+        dp = ctypes.POINTER(ctypes.c_double)
+        flag = self._fn(X0.ctypes.data_as(dp), U.ctypes.data_as(dp), W.ctypes.data_as(dp),
+                        Y.ctypes.data_as(dp), n)
+        if flag != 0:
+            raise RuntimeError(f"compiled loop {self.path.name} failed with code {flag}")
+        return Y
+
+    def _check(self, U, W, n):
+        U = np.ascontiguousarray(U, float)
+        W = np.ascontiguousarray(W, float)
+        if U.shape != (n, self.nu) or W.shape != (n, self.nw):
+            raise ValueError(f"U (n, {self.nu}) and W (n, {self.nw}) expected, got {U.shape}, "
+                             f"{W.shape}")
+        return U, W
+
+
+class CompiledRollout(_CompiledLoop):
     """``rollout(x0, U, W) -> X`` of a casadi step Function (x, u, w) -> x_next, in C.
 
     Raises :class:`CompileError` when no compiler is available or compilation fails.
     """
 
-    def __init__(self, step: ca.Function):
-        self.nx, self.nu, self.nw = step.size1_in(0), step.size1_in(1), step.size1_in(2)
-        self.path = _compile(_source(step))
-        self._lib = ctypes.CDLL(str(self.path))
-        fn = self._lib.ductuav_rollout
-        dp = ctypes.POINTER(ctypes.c_double)
-        fn.argtypes = [dp, dp, dp, dp, ctypes.c_long]
-        fn.restype = ctypes.c_int
-        self._fn = fn
-
     def __call__(self, x0, U, W) -> np.ndarray:
         """X (n, nx): the states after each of the n steps (x0 excluded)."""
         x0 = np.ascontiguousarray(x0, float).ravel()
-        U = np.ascontiguousarray(U, float)
-        W = np.ascontiguousarray(W, float)
-        n = U.shape[0]
-        if x0.size != self.nx or U.shape != (n, self.nu) or W.shape != (n, self.nw):
-            raise ValueError(f"rollout: x0 ({self.nx},), U (n, {self.nu}), W (n, {self.nw}) "
-                             f"expected, got {x0.shape}, {U.shape}, {W.shape}")
-        X = np.empty((n, self.nx))
-        dp = ctypes.POINTER(ctypes.c_double)
-        flag = self._fn(x0.ctypes.data_as(dp), U.ctypes.data_as(dp), W.ctypes.data_as(dp),
-                        X.ctypes.data_as(dp), n)
-        if flag != 0:
-            raise RuntimeError(f"compiled rollout failed with code {flag}")
-        return X
+        n = np.shape(U)[0]
+        if x0.size != self.nx:
+            raise ValueError(f"rollout: x0 ({self.nx},) expected, got {x0.shape}")
+        U, W = self._check(U, W, n)
+        return self._run(x0, U, W, n)
+
+
+class CompiledMap(_CompiledLoop):
+    """``f(X, U, W) -> Y`` of a casadi Function (x, u, w) -> y at n points (rows), in C."""
+
+    chain = False
+
+    def __call__(self, X, U, W) -> np.ndarray:
+        X = np.ascontiguousarray(X, float)
+        n = X.shape[0]
+        if X.shape != (n, self.nx):
+            raise ValueError(f"X (n, {self.nx}) expected, got {X.shape}")
+        U, W = self._check(U, W, n)
+        return self._run(X, U, W, n)

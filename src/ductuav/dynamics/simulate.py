@@ -190,11 +190,12 @@ class Simulator:
         self.control_law = ca.Function("control_law", [x, u], [u_tot])
         f = ca.Function("f_closed", [x, u, w], [model.f(x, u_tot, w)])
         self.step = rk4_step_function(f, self.dt)
-        self._compiled = None
+        self._compiled = self._compiled_outputs = None
         if jit:
-            from .compiled import CompiledRollout, CompileError
+            from .compiled import CompiledMap, CompiledRollout, CompileError
             try:
                 self._compiled = CompiledRollout(self.step)
+                self._compiled_outputs = CompiledMap(model.outputs_fn)
             except CompileError as exc:
                 warnings.warn(f"JIT compilation of the rollout failed ({exc}); using the "
                               "interpreted casadi mapaccum", RuntimeWarning, stacklevel=2)
@@ -217,6 +218,14 @@ class Simulator:
         R = (np.tile(self.sas.default_ref, (U.shape[0], 1)) if ref is None
              else np.asarray(ref, float).reshape(U.shape[0], N_REF))
         return np.hstack([U, R])
+
+    def outputs(self, X, U, W) -> dict[str, np.ndarray]:
+        """:meth:`FlightModel.outputs` at the rows of X (n, 15), U (n, 5), W (n, 3) (compiled
+        with ``jit``)."""
+        if self._compiled_outputs is None:
+            return self.model.outputs(X.T, U.T, W.T)
+        Y = self._compiled_outputs(X, U, W)
+        return {n: Y[:, i] for i, n in enumerate(self.model.OUTPUT_NAMES)}
 
     def rollout(self, x0, U, W=None, ref=None) -> np.ndarray:
         """X (n+1, 15) from x0 under U (n, 5), wind W (n, 3) and SAS references ref (n, 3)."""
@@ -303,7 +312,7 @@ def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, sign
     finite = bool(np.all(np.isfinite(X)))
     if sim.sas is not None:
         U = np.asarray(sim.control_law.map(n + 1)(np.nan_to_num(X.T), sim.extend(U).T)).T
-    outs = model.outputs(np.nan_to_num(X.T), U.T, W.T)
+    outs = sim.outputs(np.nan_to_num(X), U, W)
     qerr = float(np.nanmax(np.abs(np.linalg.norm(X[:, QUAT], axis=1) - 1.0)))
     res = SimResult(t, X, U, W, outs, float(dt), qerr, finite, sim.jit)
     if not finite:
