@@ -186,3 +186,18 @@ def test_optimize_cli(tmp_path, table_path, capsys):
         assert c in header
     with pytest.raises(SystemExit):
         p.parse_args(["optimize", "x.toml", "--out", "o", "--intervals", "2"])
+
+
+def test_mesh_continuation_reaches_the_direct_optimum(model, forward):
+    """A coarse solve interpolated to the fine mesh starts the fine solve: same optimum (the
+    energy within 0.5 %), fewer fine-mesh iterations than the trim-sweep start."""
+    from dataclasses import replace
+    prob = replace(load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST),
+                   coarse_intervals=10)
+    r = solve_transition(model, prob, check=False)
+    assert r.converged and r.coarse["intervals"] == 10 and r.coarse["iterations"] > 0
+    assert r.energy_J == pytest.approx(forward.energy_J, rel=5e-3)
+    assert r.iterations < forward.iterations
+    assert r.summary()["coarse_mesh"]["intervals"] == 10
+    with pytest.raises(ConfigError, match="coarse_intervals"):
+        replace(prob, coarse_intervals=2)

@@ -24,6 +24,9 @@ dotted key; every key but ``problem.name`` and ``transition.speed_end_m_s`` has 
     final_time_min_s = 0.5
     final_time_max_s = 30.0
     guess_accel_m_s2 = 1.5                 # constant acceleration of the initial guess
+    coarse_intervals = 0                   # > 0: solve on this coarser mesh first and start
+                                           # the N-interval solve from its interpolated
+                                           # solution (mesh continuation); 0: off
 
     [limits]
     altitude_band_m = 2.0                  # |h - h0| <= band
@@ -99,6 +102,7 @@ class TransitionProblem:
     final_time_min: float = 0.5
     final_time_max: float = 30.0
     guess_accel: float = 1.5
+    coarse_intervals: int = 0
     altitude_band: float = 2.0
     pitch_min: float = float(np.radians(-60.0))
     pitch_max: float = float(np.radians(30.0))
@@ -133,6 +137,9 @@ class TransitionProblem:
         if self.scheme not in ("radau2", "radau3"):
             raise ConfigError(f"{self.source}: 'mesh.scheme' = {self.scheme!r} is not one of "
                               "radau2, radau3")
+        if self.coarse_intervals and not 4 <= self.coarse_intervals:
+            raise ConfigError(f"{self.source}: 'mesh.coarse_intervals' = "
+                              f"{self.coarse_intervals} must be 0 (off) or >= 4")
         if self.hessian not in ("exact", "limited-memory"):
             raise ConfigError(f"{self.source}: 'solver.hessian' = {self.hessian!r} is not one of "
                               "exact, limited-memory")
@@ -174,7 +181,7 @@ class TransitionProblem:
             "weight_time_W": self.weight_time, "weight_smooth": self.weight_smooth,
             "intervals": self.intervals, "scheme": self.scheme,
             "final_time_min_s": self.final_time_min, "final_time_max_s": self.final_time_max,
-            "guess_accel_m_s2": self.guess_accel, "altitude_band_m": self.altitude_band,
+            "guess_accel_m_s2": self.guess_accel, "coarse_intervals": self.coarse_intervals, "altitude_band_m": self.altitude_band,
             "pitch_min_deg": float(d(self.pitch_min)), "pitch_max_deg": float(d(self.pitch_max)),
             "alpha_min_deg": float(d(self.alpha_min)), "alpha_max_deg": float(d(self.alpha_max)),
             "rpm_min": opt(self.omega_cmd_min, lambda v: v / RPM),
@@ -241,6 +248,7 @@ def load_problem(path) -> TransitionProblem:
             raise me.error("final_time_max_s", f"= {kw['final_time_max']:g} must exceed "
                            f"final_time_min_s = {kw['final_time_min']:g}")
         kw["guess_accel"] = me.float("guess_accel_m_s2", 0.0, 20.0, default=1.5, lo_open=True)
+        kw["coarse_intervals"] = me.int("coarse_intervals", 0, 2000, default=0)
         me.done()
 
     li = root.section("limits", optional=True)

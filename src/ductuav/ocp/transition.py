@@ -220,7 +220,8 @@ class TransitionResult:
     schedule's energy_J, quasi_static_energy_J, final speed/pitch errors. resim_closed,
     deviation_closed, violations_closed, within_tolerance_closed: the same for the closed-loop
     re-simulation (the schedule as feed-forward plus a RateSAS tracking the OCP's theta, q and
-    phi = 0; :func:`check_transition`).
+    phi = 0; :func:`check_transition`). coarse: the coarse solve of a mesh continuation
+    (intervals, iterations, solve_s, build_s, energy_J), empty when none ran.
     """
 
     converged: bool
@@ -250,6 +251,7 @@ class TransitionResult:
     deviation_closed: dict = field(default_factory=dict)
     violations_closed: dict = field(default_factory=dict)
     within_tolerance_closed: bool = False
+    coarse: dict = field(default_factory=dict)
     trim_start: object = field(default=None, repr=False)
     trim_end: object = field(default=None, repr=False)
     final_residual: dict = field(default_factory=dict)
@@ -285,7 +287,7 @@ class TransitionResult:
                 "deviation_closed_loop": dict(self.deviation_closed),
                 "within_tolerance_closed_loop": self.within_tolerance_closed,
                 "violations_closed_loop": dict(self.violations_closed),
-                "naive": dict(self.naive),
+                "naive": dict(self.naive), "coarse_mesh": dict(self.coarse),
                 "final_residual": dict(self.final_residual)}
 
 
@@ -454,7 +456,7 @@ class TransitionOCP:
         if p.hessian != "exact":
             ipopt["hessian_approximation"] = "limited-memory"
         opti.solver("ipopt", {"expand": bool(p.expand), "print_time": False}, ipopt)
-        self._set_guess()
+        self.set_guess()
 
     # initial guess -------------------------------------------------------------------------------
     def guess(self):
@@ -488,8 +490,21 @@ class TransitionOCP:
         U[4] = p.tilt
         return t, X, U, T
 
-    def _set_guess(self):
-        t, X, U, T = self.guess()
+    def guess_from(self, res: TransitionResult):
+        """(t, X, U, T) interpolated from a solution on another mesh (mesh continuation):
+        states linear in t / T, controls sampled (zero-order hold) at the interval centres."""
+        N = self.problem.intervals
+        T = res.final_time_s
+        t = np.linspace(0.0, T, N + 1)
+        X = np.array([np.interp(t, res.t, res.states[:, i]) for i in range(N_LON)])
+        tm = 0.5 * (t[:-1] + t[1:])
+        k = np.clip(np.searchsorted(res.t, tm, side="right") - 1, 0, res.intervals - 1)
+        U = res.controls[k].T.copy()
+        return t, X, U, T
+
+    def set_guess(self, guess=None):
+        """Set the NLP's initial point: ``guess`` (t, X, U, T) or :meth:`guess`."""
+        t, X, U, T = self.guess() if guess is None else guess
         xs, xo, us, uo = self.xs, self.xo, self.us, self.uo
         self.opti.set_initial(self.Xs, (X - xo[:, None]) / xs[:, None])
         dt = T / self.problem.intervals
@@ -693,12 +708,24 @@ def solve_transition(model, problem: TransitionProblem, *, intervals: int | None
     if intervals is not None:
         problem = problem.with_intervals(intervals)
     ocp = TransitionOCP(model, problem)
+    nc = problem.coarse_intervals
+    coarse = None
+    if nc and nc < problem.intervals:
+        try:
+            coarse = TransitionOCP(model, problem.with_intervals(nc)).solve()
+            ocp.set_guess(ocp.guess_from(coarse))
+        except ConvergenceError:
+            coarse = None          # the fine solve starts from the trim-sweep guess
     try:
         res = ocp.solve()
     except ConvergenceError as exc:
         if raise_on_failure:
             raise
         res = exc.result
+    if coarse is not None:
+        res = replace(res, coarse={"intervals": coarse.intervals, "iterations": coarse.iterations,
+                                   "solve_s": coarse.solve_s, "build_s": coarse.build_s,
+                                   "energy_J": coarse.energy_J})
     if check:
         res = check_transition(model, ocp, res, same_time=same_time)
     return res
