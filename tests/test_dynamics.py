@@ -245,6 +245,22 @@ def test_motor_first_order_and_slew(model):
 
 
 # --- linearisation --------------------------------------------------------------------------------
+def test_hover_speed_derivatives_are_the_tables_slopes(model):
+    """At exact hover the speed derivatives are the notional table's first-order terms (not
+    the zero of the regularised polar map): per fan C_T = ... + 0.04 k_j mu_z, fan + duct
+    Fx = -(0.06 + 0.02) k_j mu_x, so Z_w = -0.04 (1 + k) rho A Omega_f R / m and
+    X_u = -0.08 (1 + k) rho A Omega_f R / m; pitch damping M_q < 0 from the hubs' q x r."""
+    from ductuav.dynamics.trim import find_trim
+    t = find_trim(model, 0.0)
+    d = lin_mod.linearize(model, t).derivatives()
+    om_f, om_a = t.state[13], t.state[14]
+    base = model.rho * model.area * om_f * model.table.radius / model.mass
+    k = om_a / om_f
+    assert d["Zw"] == pytest.approx(-0.04 * (1 + k) * base, rel=0.03)
+    assert d["Xu"] == pytest.approx(-0.08 * (1 + k) * base, rel=0.03)
+    assert d["Mq"] < 0.0
+
+
 @pytest.mark.parametrize("speed,turn", [(0.0, 0.0), (8.0, 0.0), (5.0, 0.3)])
 def test_linear_matches_finite_differences(model, speed, turn):
     from ductuav.dynamics.trim import find_trim
