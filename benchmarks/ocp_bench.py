@@ -44,37 +44,40 @@ def main(argv=None) -> int:
     ap.add_argument("--intervals", type=int, nargs="+", default=[30, 100])
     ap.add_argument("--hessian", choices=("limited-memory", "exact"), default=None)
     ap.add_argument("--problems", nargs="+", default=["transition", "back_transition"])
+    ap.add_argument("--coarse", type=int, default=25,
+                    help="also solve each N > this by mesh continuation from this N (0: off)")
     args = ap.parse_args(argv)
     from ductuav.dynamics import load_flight_model
-    from ductuav.errors import ConvergenceError
-    from ductuav.ocp import TransitionOCP, load_problem
-    from ductuav.ocp.transition import check_transition
+    from ductuav.ocp import load_problem, solve_transition
     path, kind = _table(args.table, args.notional)
     model = load_flight_model(path)
     print(f"table: {path} ({kind})")
-    print(f"{'problem':>16s} {'N':>4s} {'build_s':>8s} {'solve_s':>8s} {'iter':>5s} "
-          f"{'T_s':>6s} {'E_J':>8s} {'dpos_m':>7s} {'dV_m_s':>7s} {'dth_deg':>7s} "
-          f"{'droll':>6s} {'naive_J':>8s} {'opt@Tn_J':>8s} status")
+    print("build_s / solve_s: fine mesh (+ coarse build + solve with continuation); dev: max "
+          "re-simulation deviation open loop | closed loop (position m, pitch deg, roll deg)")
+    print(f"{'problem':>16s} {'N':>4s} {'from':>4s} {'build_s':>8s} {'solve_s':>8s} "
+          f"{'iter':>5s} {'T_s':>6s} {'E_J':>8s} {'dev open':>18s} {'dev closed':>18s} "
+          f"{'naive_J':>8s} status")
     for name in args.problems:
         base = load_problem(ROOT / "scenarios" / f"{name}.toml")
         if args.hessian:
             base = replace(base, hessian=args.hessian)
         for n in args.intervals:
-            prob = base.with_intervals(n)
-            t0 = time.perf_counter()
-            ocp = TransitionOCP(model, prob)
-            build = time.perf_counter() - t0
-            try:
-                r = ocp.solve()
-            except ConvergenceError as exc:
-                r = exc.result
-            r = check_transition(model, ocp, r, same_time=(n == args.intervals[0]))
-            d, nv = r.deviation, r.naive
-            print(f"{name:>16s} {n:4d} {build:8.2f} {r.solve_s:8.2f} {r.iterations:5d} "
-                  f"{r.final_time_s:6.3f} {r.energy_J:8.1f} {d['position_m']:7.3f} "
-                  f"{d['speed_m_s']:7.3f} {d['pitch_deg']:7.3f} {d['roll_deg']:6.2f} "
-                  f"{nv['energy_J']:8.1f} {nv.get('optimal_same_time_energy_J', float('nan')):8.1f}"
-                  f" {r.status}")
+            starts = [0] + ([args.coarse] if 0 < args.coarse < n else [])
+            for nc in starts:
+                prob = replace(base.with_intervals(n), coarse_intervals=nc)
+                t0 = time.perf_counter()
+                r = solve_transition(model, prob, same_time=False, raise_on_failure=False)
+                wall = time.perf_counter() - t0
+                c = r.coarse
+                build = r.build_s + c.get("build_s", 0.0)
+                solve = r.solve_s + c.get("solve_s", 0.0)
+                d, dc, nv = r.deviation, r.deviation_closed, r.naive
+                print(f"{name:>16s} {n:4d} {nc or '-':>4} {build:8.2f} {solve:8.2f} "
+                      f"{r.iterations:5d} {r.final_time_s:6.3f} {r.energy_J:8.1f} "
+                      f"{d['position_m']:6.2f}/{d['pitch_deg']:5.2f}/{d['roll_deg']:5.1f} "
+                      f"{dc['position_m']:6.2f}/{dc['pitch_deg']:5.2f}/{dc['roll_deg']:5.1f} "
+                      f"{nv['energy_J']:8.1f} {r.status} (wall {wall:.1f} s incl. check)",
+                      flush=True)
     return 0
 
 
