@@ -102,11 +102,17 @@ def _fn_name(fn) -> str:
 
 
 def git_commit() -> str:
-    """``git rev-parse HEAD`` of the source tree (best effort; "unknown" otherwise)."""
+    """``git rev-parse HEAD`` of the source tree, ``+dirty`` when the package sources differ
+    from it (best effort; "unknown" outside a git checkout)."""
+    here = Path(__file__).resolve().parents[1]
     try:
-        r = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent,
+        r = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                           text=True, timeout=5, check=False)
+        if r.returncode != 0 or not r.stdout.strip():
+            return "unknown"
+        d = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=here,
                            capture_output=True, text=True, timeout=5, check=False)
-        return r.stdout.strip() if r.returncode == 0 and r.stdout.strip() else "unknown"
+        return r.stdout.strip() + ("+dirty" if d.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
@@ -228,6 +234,17 @@ class _Checkpoints:
         return (f"{self.folder}: checkpoints were made for a different build (differs in: "
                 f"{', '.join(diff) or 'key'}); remove the folder to start again, or build to "
                 "another --out")
+
+    def add_commit(self, commit: str) -> list[str]:
+        """Record the source commit of this (resumed) run; all recorded ones, oldest first."""
+        cpath = self.folder / "commits.txt"
+        seen = cpath.read_text().split() if cpath.exists() else []
+        if commit not in seen:
+            seen.append(commit)
+            tmp = cpath.with_name("commits.txt.tmp")
+            tmp.write_text("\n".join(seen) + "\n")
+            os.replace(tmp, cpath)
+        return seen
 
     def path(self, task: CaseTask, state: bool = False) -> Path:
         return self.folder / (task.name + (".state.npz" if state else ".npz"))
@@ -447,6 +464,7 @@ def build_table(vehicle, spec, out_path, *, case_fn=None, workers: int = 1, sche
                 "case_fn": _fn_name(case_fn)}
     key = hashlib.sha256(json.dumps(manifest, sort_keys=True).encode()).hexdigest()
     ckpt = _Checkpoints(out.with_name(out.name + ".cases"), key, manifest)
+    commits = ckpt.add_commit(git_commit())     # the code that computes (and resumes) cases
 
     nmu, na, nk = spec.shape
     line_mu = list(range(1 if spec.has_hover else 0, nmu))
@@ -537,7 +555,7 @@ def build_table(vehicle, spec, out_path, *, case_fn=None, workers: int = 1, sche
     prog.finish()
 
     table = assemble_table(vehicle, spec, results, rho=rho, settings=sdict,
-                           case_fn_name=_fn_name(case_fn))
+                           case_fn_name=_fn_name(case_fn), commit=" ".join(commits))
     write_table(out, table)
     shutil.rmtree(ckpt.folder, ignore_errors=True)
     return out
@@ -548,7 +566,7 @@ def _none_if_empty(state):
 
 
 def assemble_table(vehicle, spec: TableSpec, results: dict, *, rho: float, settings: dict,
-                   case_fn_name: str):
+                   case_fn_name: str, commit: str | None = None):
     """Nondimensionalise the packed case results into an :class:`AeroTable`.
 
     With Omega_f = rpm_front pi / 30 of each case and A = pi R^2: forces / (rho A (Omega_f
@@ -611,7 +629,7 @@ def assemble_table(vehicle, spec: TableSpec, results: dict, *, rho: float, setti
         "vehicle_source": str(vehicle.source), "polar_name": str(vehicle.rotor.polar.name),
         "spec": spec.to_json(), "case_settings": json.dumps(settings, sort_keys=True,
                                                             default=str),
-        "case_fn": case_fn_name, "package_version": __version__, "git_commit": git_commit(),
+        "case_fn": case_fn_name, "package_version": __version__, "git_commit": commit or git_commit(),
         "date_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "scaling": json.dumps(SCALING, sort_keys=True), "mu0_note": MU0_NOTE,
         "rotor_radius": repr(float(R)), "rho": repr(float(rho)),
