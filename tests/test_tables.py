@@ -507,6 +507,27 @@ def test_loads_numpy_equals_casadi_and_scaling(cubic_table, vehicle):
                                atol=1e-9)
 
 
+def test_owner_subset_loads_equal_full(cubic_table):
+    """loads(owners=...) (a smaller interpolant) gives the same channels as the full table,
+    numpy and casadi, near hover (the hover term) and in flight; no totals; bad owner named."""
+    t = cubic_table
+    u, w = ca.SX.sym("u"), ca.SX.sym("w")
+    full = t.loads(u, w, 760.0, 800.0)
+    sub = t.loads(u, w, 760.0, 800.0, owners=("aft", "aft_duct"))
+    names = [n for n in t.channels if n.startswith("aft_")]
+    assert set(names) <= set(sub) and "front_Fz" not in sub and "Fz" not in sub
+    assert "aft_duct_Fz" in sub and len([n for n in sub if n in t.channels]) == 14
+    f = ca.Function("f", [u, w], [ca.vertcat(*[full[n] for n in names]),
+                                  ca.vertcat(*[sub[n] for n in names])])
+    for uw in ((0.0, 0.0), (0.01, -0.02), (9.0, 2.0)):
+        a, b = (np.asarray(x).ravel() for x in f(*uw))
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-14)
+        ln = t.loads(*uw, 760.0, 800.0, owners=("aft", "aft_duct"))
+        np.testing.assert_allclose([float(ln[n]) for n in names], a, rtol=1e-9, atol=1e-12)
+    with pytest.raises(KeyError, match="owners"):
+        t.loads(1.0, 0.0, 760.0, 800.0, owners=("tail",))
+
+
 def test_clamp_warns_and_equals_edge(cubic_table):
     t = cubic_table
     with pytest.warns(OutOfTableWarning, match="mu"):

@@ -16,9 +16,9 @@ at its own point.
 Loads (all about the CG, body axes)
 -----------------------------------
 * **Table loads.** The table (no sideslip axis) is evaluated three times per call, each at the
-  local air velocity: at the front hub (front rotor + front duct channels), at the aft hub (aft
-  rotor + aft duct) and at the reference point (body channels); mu = V/(Omega_f R) and k =
-  Omega_a/Omega_f always from the actual fan speeds. Evaluating each fan at its hub velocity
+  local air velocity and for its own channels only: at the front hub (front rotor + front duct
+  channels), at the aft hub (aft rotor + aft duct) and at the reference point (body
+  channels); mu = V/(Omega_f R) and k = Omega_a/Omega_f always from the actual fan speeds. Evaluating each fan at its hub velocity
   gives the pitch/heave damping of the fans from q x r. With fan tilt tau the whole ducted-fan
   unit turns about its hub: it is evaluated with the velocity in its hub axes,
   v_h = C_bh^T v_air, and its loads are turned back, F_b = C_bh F_h, C_bh = R_y(-tau).
@@ -218,7 +218,8 @@ class FlightModel:
             rr = ca.DM(r) - cg
             va = v_air(r)
             v_h = ca.mtimes(C_bh.T, va)
-            L = tab.loads(v_h[0], v_h[2], om_f, om_a, rho=self.rho)
+            L = tab.loads(v_h[0], v_h[2], om_f, om_a, rho=self.rho,
+                          owners=(fan, f"{fan}_duct"))
             Ff = ca.vertcat(*(L[f"{fan}_{s}"] for s in ("Fx", "Fy", "Fz")))
             Mf = ca.vertcat(*(L[f"{fan}_{s}"] for s in ("Mx", "My", "Mz")))
             Fd = ca.vertcat(*(L[f"{fan}_duct_{s}"] for s in ("Fx", "Fy", "Fz")))
@@ -246,7 +247,7 @@ class FlightModel:
             F_aero_body = F_aero_body + ca.mtimes(C_bh, Fd)
             power = power + L[f"{fan}_power"]
         va0 = v_air(np.zeros(3))
-        L0 = tab.loads(va0[0], va0[2], om_f, om_a, rho=self.rho)
+        L0 = tab.loads(va0[0], va0[2], om_f, om_a, rho=self.rho, owners=("body",))
         Fb = ca.vertcat(*(L0[f"body_{s}"] for s in ("Fx", "Fy", "Fz")))
         Mb = ca.vertcat(*(L0[f"body_{s}"] for s in ("Mx", "My", "Mz")))
         F = F + Fb

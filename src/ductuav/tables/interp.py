@@ -38,6 +38,7 @@ import numpy as np
 from .store import channel_kind, channel_scale
 
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+_QUANTITIES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "torque", "power")
 #: advance ratio below which the hover first-order term is blended in (module docstring)
 HOVER_BLEND_MU = 0.005
 
@@ -135,20 +136,46 @@ class AeroTable:
     # --- interpolation --------------------------------------------------------------------
     @cached_property
     def _interpolant(self) -> ca.Function:
-        values = np.transpose(self.data, (3, 0, 1, 2)).ravel(order="F")
+        return self._make_interpolant(tuple(range(len(self.channels))))
+
+    def _make_interpolant(self, sel: tuple[int, ...]) -> ca.Function:
+        values = np.transpose(self.data[..., list(sel)], (3, 0, 1, 2)).ravel(order="F")
         deg = [_degree(n) for n in self.shape]
         return ca.interpolant("aero", "bspline", [self.mu, self.alpha, self.k], values,
                               {"degree": deg})
 
-    @cached_property
-    def _function(self) -> ca.Function:
+    def _clamped(self, ip: ca.Function, name: str) -> ca.Function:
         mu, al, k = ca.MX.sym("mu"), ca.MX.sym("alpha"), ca.MX.sym("k")
         b = self.box
         x = ca.vertcat(ca.fmin(ca.fmax(mu, b[0, 0]), b[0, 1]),
                        ca.fmin(ca.fmax(al, b[1, 0]), b[1, 1]),
                        ca.fmin(ca.fmax(k, b[2, 0]), b[2, 1]))
-        return ca.Function("aero_coefficients", [mu, al, k], [self._interpolant(x)],
-                           ["mu", "alpha", "k"], ["c"])
+        return ca.Function(name, [mu, al, k], [ip(x)], ["mu", "alpha", "k"], ["c"])
+
+    @cached_property
+    def _function(self) -> ca.Function:
+        return self._clamped(self._interpolant, "aero_coefficients")
+
+    @cached_property
+    def _subsets(self) -> dict:
+        return {}
+
+    def _subset_functions(self, owners: tuple[str, ...]) -> tuple[tuple[int, ...], ca.Function,
+                                                                  ca.Function]:
+        """(channel indices, clamped coefficients, hover slopes) of the owners' channels:
+        the same B-spline fit per channel as the full set (the fit is channel-wise), fewer
+        channels to evaluate (the flight model's per-unit lookups)."""
+        if owners not in self._subsets:
+            sel = tuple(i for i, c in enumerate(self.channels)
+                        if any(c.startswith(o + "_") and c[len(o) + 1:] in _QUANTITIES
+                               for o in owners))
+            if not sel:
+                raise KeyError(f"no channels of {owners}; owners: "
+                               f"{', '.join(self.fan_names + self.part_names)}")
+            name = "aero_" + "_".join(owners)
+            self._subsets[owners] = (sel, self._clamped(self._make_interpolant(sel), name),
+                                     self._make_hover_function(sel))
+        return self._subsets[owners]
 
     @cached_property
     def hover_slopes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -175,11 +202,14 @@ class AeroTable:
 
     @cached_property
     def _hover_function(self) -> ca.Function:
-        """casadi Function k -> [a(k); b(k)] (2 nch,), k clamped to the box."""
+        return self._make_hover_function(tuple(range(len(self.channels))))
+
+    def _make_hover_function(self, sel: tuple[int, ...]) -> ca.Function:
+        """casadi Function k -> [a(k); b(k)] (2 len(sel),), k clamped to the box."""
         a, b, _ = self.hover_slopes
         k = ca.MX.sym("k")
         kc = ca.fmin(ca.fmax(k, self.k[0]), self.k[-1])
-        vals = np.concatenate([a, b], axis=1)                  # (nk, 2 nch)
+        vals = np.concatenate([a[:, list(sel)], b[:, list(sel)]], axis=1)   # (nk, 2 nsel)
         ip = ca.interpolant("hover", "bspline", [self.k], vals.ravel(order="C"),
                             {"degree": [_degree(self.k.size)]})
         return ca.Function("hover_slopes", [k], [ip(kc)], ["k"], ["ab"])
@@ -240,7 +270,7 @@ class AeroTable:
         return speed, out[1]
 
     # --- dimensional loads ----------------------------------------------------------------
-    def loads(self, u, w, omega_front, omega_aft, rho=None) -> dict:
+    def loads(self, u, w, omega_front, omega_aft, rho=None, owners=None) -> dict:
         """Dimensional loads from the body-axis velocity and the fan speeds.
 
         u, w: vehicle velocity relative to the air, body x and z [m/s]; omega_front,
@@ -256,6 +286,8 @@ class AeroTable:
         reference point (M_ref = sum M + sum r_hub x F_fan), and ``V``, ``alpha``, ``mu``,
         ``k``. Numbers or numpy arrays in, numpy out (with the clamp warning); any casadi SX/MX
         in, casadi expressions out (the same arithmetic). Sideslip is not modelled.
+        ``owners`` (e.g. ``("front", "front_duct")``): only those owners' channels, no totals
+        (casadi: a smaller interpolant, the same numbers).
         """
         rho = self.rho if rho is None else rho
         R = self.radius
@@ -266,36 +298,42 @@ class AeroTable:
         mu = V / (omega_front * R)
         k = omega_aft / omega_front
         mu_x, mu_z = u / (omega_front * R), w / (omega_front * R)
-        nch = len(self.channels)
+        if owners is None:
+            sel = tuple(range(len(self.channels)))
+            fn, hover_fn = self._function, self._hover_function
+        else:
+            sel, fn, hover_fn = self._subset_functions(tuple(owners))
+        nch = len(sel)
         if symbolic:
-            c = self._function(mu, alpha, k)
+            c = fn(mu, alpha, k)
             if self.mu[0] == 0.0:
-                ab = self._hover_function(k)
+                ab = hover_fn(k)
                 beta = ca.fmax(0.0, 1.0 - (mu / HOVER_BLEND_MU) ** 2) ** 3
                 c = c + beta * (ab[:nch] * (mu_x - mu * ca.cos(alpha))
                                 + ab[nch:] * (mu_z - mu * ca.sin(alpha)))
 
-            def col(i):
-                return c[i]
+            def col(j):
+                return c[j]
         else:
-            arr = self.coefficient_array(mu, alpha, k)
+            arr = self.coefficient_array(mu, alpha, k)[..., list(sel)]
             if self.mu[0] == 0.0:
                 kk = np.clip(np.asarray(k, float), self.k[0], self.k[-1])
-                ab = np.asarray(self._hover_function(kk.reshape(1, -1))).T.reshape(
-                    kk.shape + (2 * nch,))
+                ab = np.asarray(hover_fn(kk.reshape(1, -1))).T.reshape(kk.shape + (2 * nch,))
                 beta = (np.maximum(0.0, 1.0 - (np.asarray(mu) / HOVER_BLEND_MU) ** 2) ** 3)
                 ex = (np.asarray(mu_x - mu * np.cos(alpha)))[..., None]
                 ez = (np.asarray(mu_z - mu * np.sin(alpha)))[..., None]
                 arr = arr + np.asarray(beta)[..., None] * (ab[..., :nch] * ex
                                                            + ab[..., nch:] * ez)
 
-            def col(i):
-                return arr[..., i]
+            def col(j):
+                return arr[..., j]
         out = {"V": V, "alpha": alpha, "mu": mu, "k": k}
         scale = {kind: channel_scale(name, rho, R, omega_front)
                  for kind, name in (("force", "x_Fx"), ("moment", "x_Mx"), ("power", "x_power"))}
-        for i, name in enumerate(self.channels):
-            out[name] = col(i) * scale[self._kinds[i]]
+        for j, i in enumerate(sel):
+            out[self.channels[i]] = col(j) * scale[self._kinds[i]]
+        if owners is not None:
+            return out
         tot = {s: 0.0 for s in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")}
         for owner in self.part_names:
             for s in tot:
