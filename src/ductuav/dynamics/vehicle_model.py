@@ -17,11 +17,11 @@ Loads (all about the CG, body axes)
 -----------------------------------
 * **Table loads.** The table (no sideslip axis) is evaluated three times per call, each at the
   local air velocity and for its own channels only: at the front hub (front rotor + front duct
-  channels), at the aft hub (aft rotor + aft duct) and at the reference point (body
-  channels); mu = V/(Omega_f R) and k = Omega_a/Omega_f always from the actual fan speeds.
-  Evaluating each fan at its hub velocity gives the pitch/heave damping of the fans from q x r. With fan tilt tau the whole ducted-fan
-  unit turns about its hub: it is evaluated with the velocity in its hub axes,
-  v_h = C_bh^T v_air, and its loads are turned back, F_b = C_bh F_h, C_bh = R_y(-tau).
+  channels), at the aft hub (aft rotor + aft duct) and at the reference point (body channels);
+  mu = V/(Omega_f R) and k = Omega_a/Omega_f always from the actual fan speeds. Evaluating each
+  fan at its hub velocity gives the pitch/heave damping of the fans from q x r. With fan tilt
+  tau the whole ducted-fan unit turns about its hub: it is evaluated with the velocity in its
+  hub axes, v_h = C_bh^T v_air, and its loads are turned back, F_b = C_bh F_h, C_bh = R_y(-tau).
   Counter-rotating aero torques are the table's per-fan Mz (they cancel only at equal RPM).
 * **Exit vanes** (notional, no data): per duct the vanes turn the jet by delta_i; by momentum
   theory with exit velocity V_jet = sqrt(2 T / (rho A)) and mass flow mdot = rho A V_jet / 2
