@@ -188,16 +188,17 @@ def test_optimize_cli(tmp_path, table_path, capsys):
         p.parse_args(["optimize", "x.toml", "--out", "o", "--intervals", "2"])
 
 
-def test_mesh_continuation_reaches_the_direct_optimum(model, forward):
+def test_mesh_continuation_reaches_the_direct_optimum(model):
     """A coarse solve interpolated to the fine mesh starts the fine solve: same optimum (the
     energy within 0.5 %), fewer fine-mesh iterations than the trim-sweep start."""
     from dataclasses import replace
-    prob = replace(load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST),
-                   coarse_intervals=10)
-    r = solve_transition(model, prob, check=False)
+    base = load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST)
+    direct = solve_transition(model, replace(base, coarse_intervals=0), check=False)
+    r = solve_transition(model, replace(base, coarse_intervals=10), check=False)
+    assert direct.converged and not direct.coarse
     assert r.converged and r.coarse["intervals"] == 10 and r.coarse["iterations"] > 0
-    assert r.energy_J == pytest.approx(forward.energy_J, rel=5e-3)
-    assert r.iterations < forward.iterations
+    assert r.energy_J == pytest.approx(direct.energy_J, rel=5e-3)
+    assert r.iterations < direct.iterations
     assert r.summary()["coarse_mesh"]["intervals"] == 10
     with pytest.raises(ConfigError, match="coarse_intervals"):
-        replace(prob, coarse_intervals=2)
+        replace(base, coarse_intervals=2)
