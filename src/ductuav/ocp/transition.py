@@ -676,9 +676,14 @@ def naive_schedule(model, dyn: LongitudinalDynamics, problem: TransitionProblem,
     e_sweep = float(np.trapezoid(np.interp(V, sp, pw_sweep), t))
     solver, out = _accel_trim_solver(dyn, p.tilt)
     P, TH, CMD = [], [], []
+    z = None
     for v in V:
-        r = sweep.results[int(np.argmin(np.abs(sp - v)))]
-        z0 = [r.theta, r.control[0], r.control[1], r.control[2], r.control[3]]
+        if z is None:        # the level trim tilted by the d'Alembert angle, then continuation
+            r = sweep.results[int(np.argmin(np.abs(sp - v)))]
+            z0 = [r.theta - np.arctan2(a, model.g), r.control[0], r.control[1], r.control[2],
+                  r.control[3]]
+        else:
+            z0 = z
         try:
             z = np.asarray(solver(z0, [v, a])).ravel()
         except RuntimeError:
