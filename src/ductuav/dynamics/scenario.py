@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import csv
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -313,7 +313,7 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
             n + 1, scenario.dt)
     sas = scenario.sas
     if sas is not None and tr is not None:
-        sas = RateSAS(sas.k_q, sas.k_theta, sas.k_p, sas.k_phi, sas.k_r, tr.theta, tr.phi)
+        sas = replace(sas, theta_ref=tr.theta, phi_ref=tr.phi)
     sim = simulate(model, x0, u0, scenario.duration, scenario.dt, signals=scenario.signals,
                    wind_b=wind, jit=jit, sas=sas)
     return ScenarioResult(scenario, tr, sim, model)

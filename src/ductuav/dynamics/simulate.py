@@ -134,16 +134,23 @@ def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step", opts=No
 class RateSAS:
     """Stability augmentation (continuous, inside the RK4 step), SI gains::
 
-        d omega_cmd_front = -(k_q (q - q_ref) + k_theta (theta - theta_ref)),  aft: -that
-        d vane_common     =  k_p p + k_phi (phi - phi_ref)
+        theta_cmd         = theta_ref + k_vx (v_fwd - v_fwd_ref)
+        d omega_cmd_front = -(k_q (q - q_ref) + k_theta (theta - theta_cmd)) + d_c
+        d omega_cmd_aft   = +(k_q (q - q_ref) + k_theta (theta - theta_cmd)) + d_c,
+        d_c               = k_vz (v_down - v_down_ref)
+        phi_cmd           = phi_ref - k_vy v_right
+        d vane_common     =  k_p p + k_phi (phi - phi_cmd)
         d vane_diff       = -k_r r
 
-    k_q [rad/s per rad/s], k_theta [rad/s per rad], k_p, k_r [rad per rad/s], k_phi [-]. Signs:
-    front-fan RPM up pitches nose-up; a + common vane rolls left (side force below the CG); a +
-    differential vane yaws right. Zero gains: open loop. The references (theta_ref, q_ref,
-    phi_ref) [rad, rad/s, rad] are inputs of the step (:data:`N_REF`): constant
-    ``theta_ref``/``phi_ref`` (q_ref = 0) by default, or a tracked trajectory
-    (``Simulator.rollout(..., ref=...)``)."""
+    k_q [rad/s per rad/s], k_theta [rad/s per rad], k_p, k_r [rad per rad/s], k_phi [-],
+    k_vx [rad per m/s] (speed hold through pitch), k_vz [rad/s per m/s] (climb-rate hold
+    through collective), k_vy [rad per m/s] (lateral-speed hold through bank, target 0);
+    v_fwd, v_right, v_down: earth-axis velocity along the heading, to its right and down [m/s].
+    Signs: front-fan RPM up pitches nose-up; nose-down accelerates; a + common vane rolls left
+    (side force below the CG); a + differential vane yaws right. Zero gains: open loop. The
+    references (theta, q, phi, v_fwd, v_down) [rad, rad/s, rad, m/s, m/s] are inputs of the
+    step (:data:`N_REF`): constant ``theta_ref``/``phi_ref`` (the rest 0) by default, or a
+    tracked trajectory (``Simulator.rollout(..., ref=...)``)."""
 
     k_q: float = 0.0
     k_theta: float = 0.0
@@ -152,23 +159,34 @@ class RateSAS:
     k_r: float = 0.0
     theta_ref: float = 0.0
     phi_ref: float = 0.0
+    k_vx: float = 0.0
+    k_vz: float = 0.0
+    k_vy: float = 0.0
 
     @property
     def default_ref(self) -> np.ndarray:
-        """(theta_ref, q_ref, phi_ref) of the constant references."""
-        return np.array([self.theta_ref, 0.0, self.phi_ref])
+        """(theta, q, phi, v_fwd, v_down) of the constant references."""
+        return np.array([self.theta_ref, 0.0, self.phi_ref, 0.0, 0.0])
 
     def law(self, x, u, ref):
-        """Total controls from the state x, the commands u and ref (theta, q, phi)."""
-        from .rigid_body import euler_from_quat
-        phi, theta, _ = euler_from_quat(x[QUAT])
-        dm = -(self.k_q * (x[11] - ref[1]) + self.k_theta * (theta - ref[0]))
-        return u + ca.vertcat(dm, -dm, self.k_p * x[10] + self.k_phi * (phi - ref[2]),
+        """Total controls from the state x, the commands u and ref (theta, q, phi, v_fwd,
+        v_down)."""
+        from .rigid_body import dcm_from_quat, euler_from_quat
+        phi, theta, psi = euler_from_quat(x[QUAT])
+        v_n = ca.mtimes(dcm_from_quat(x[QUAT]), x[7:10])
+        v_fwd = ca.cos(psi) * v_n[0] + ca.sin(psi) * v_n[1]
+        v_right = -ca.sin(psi) * v_n[0] + ca.cos(psi) * v_n[1]
+        theta_cmd = ref[0] + self.k_vx * (v_fwd - ref[3])
+        phi_cmd = ref[2] - self.k_vy * v_right
+        dm = -(self.k_q * (x[11] - ref[1]) + self.k_theta * (theta - theta_cmd))
+        dc = self.k_vz * (v_n[2] - ref[4])
+        return u + ca.vertcat(dm + dc, -dm + dc,
+                              self.k_p * x[10] + self.k_phi * (phi - phi_cmd),
                               -self.k_r * x[12], 0)
 
 
-#: number of SAS reference inputs (theta_ref, q_ref, phi_ref)
-N_REF = 3
+#: number of SAS reference inputs (theta, q, phi, v_fwd, v_down)
+N_REF = 5
 
 
 class Simulator:
@@ -208,8 +226,8 @@ class Simulator:
         return self._rolls[n]
 
     def extend(self, U, ref=None) -> np.ndarray:
-        """Controls (n, 5) with the SAS references appended (n, 8) when there is a SAS: ``ref``
-        (n, 3) (theta, q, phi) or the SAS's constant ones."""
+        """Controls (n, 5) with the SAS references appended (n, 10) when there is a SAS: ``ref``
+        (n, 5) (theta, q, phi, v_fwd, v_down) or the SAS's constant ones."""
         U = np.atleast_2d(np.asarray(U, float))
         if self.sas is None:
             if ref is not None:
@@ -228,7 +246,7 @@ class Simulator:
         return {n: Y[:, i] for i, n in enumerate(self.model.OUTPUT_NAMES)}
 
     def rollout(self, x0, U, W=None, ref=None) -> np.ndarray:
-        """X (n+1, 15) from x0 under U (n, 5), wind W (n, 3) and SAS references ref (n, 3)."""
+        """X (n+1, 15) from x0 under U (n, 5), wind W (n, 3) and SAS references ref (n, 5)."""
         U = self.extend(U, ref)
         n = U.shape[0]
         W = np.zeros((n, 3)) if W is None else np.asarray(W, float)

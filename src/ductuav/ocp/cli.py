@@ -50,17 +50,16 @@ def cmd_optimize(args) -> int:
               f"{'converged' if res.converged else 'NOT converged'} ({res.status}) in "
               f"{res.iterations} iterations, {res.solve_s:.2f} s; T = {res.final_time_s:.3f} s, "
               f"energy {res.energy_J:.1f} J")
-        if res.deviation:
-            d = res.deviation
-            print(f"  re-simulation (6-DOF, open loop): max deviation position "
-                  f"{d['position_m']:.3f} m, speed {d['speed_m_s']:.3f} m/s, pitch "
-                  f"{d['pitch_deg']:.3f} deg, roll {d['roll_deg']:.3f} deg")
-        if res.deviation_closed:
-            d = res.deviation_closed
-            print(f"  re-simulation (6-DOF, attitude-tracking SAS): max deviation position "
-                  f"{d['position_m']:.3f} m, speed {d['speed_m_s']:.3f} m/s, pitch "
-                  f"{d['pitch_deg']:.3f} deg, roll {d['roll_deg']:.3f} deg "
-                  f"({'within' if res.within_tolerance_closed else 'NOT within'} tolerance)")
+        for label, d, ok in (("open loop", res.deviation, res.within_tolerance),
+                             ("attitude/speed-tracking SAS", res.deviation_closed,
+                              res.within_tolerance_closed)):
+            if d:
+                print(f"  re-simulation (6-DOF, {label}): in-plane max deviation position "
+                      f"{d['inplane_position_m']:.3f} m, speed {d['inplane_speed_m_s']:.3f} m/s, "
+                      f"pitch {d['pitch_deg']:.3f} deg "
+                      f"({'within' if ok else 'NOT within'} tolerance); lateral drift "
+                      f"{d['lateral_position_m']:.3f} m, {d['lateral_speed_m_s']:.3f} m/s, roll "
+                      f"{d['roll_deg']:.2f} deg")
         if res.naive:
             n = res.naive
             print(f"  naive (trim sweep, constant acceleration) over {n['final_time_s']:.2f} s: "

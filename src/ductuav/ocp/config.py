@@ -54,7 +54,10 @@ dotted key; every key but ``problem.name`` and ``transition.speed_end_m_s`` has 
     [check]
     resim_substeps = 4                     # re-simulation RK4 steps per interval (at least
                                            # enough for h <= tau_m / 4)
-    tol_position_m = 0.5                   # OCP vs re-simulation over the horizon
+    tol_position_m = 0.5                   # OCP vs re-simulation over the horizon, in the
+                                           # OCP's plane (north/down, u/w, pitch); the
+                                           # lateral drift (the OCP leaves dv/dt free) is
+                                           # reported beside it
     tol_speed_m_s = 0.3
     tol_pitch_deg = 2.0
     sas_pitch_rpm_per_dps = 5.0            # tracking SAS of the closed-loop re-simulation
@@ -62,6 +65,9 @@ dotted key; every key but ``problem.name`` and ``transition.speed_end_m_s`` has 
     sas_roll_deg_per_dps = 0.3
     sas_roll_deg_per_deg = 0.6
     sas_yaw_deg_per_dps = 0.3
+    sas_speed_deg_per_m_s = 2.0            # pitch command per forward-speed error
+    sas_climb_rpm_per_m_s = 150.0          # collective per climb-rate error
+    sas_lateral_deg_per_m_s = 5.0          # bank command per lateral-speed error
 
 Defaults that depend on the vehicle (motor and effector limits) are ``None`` here and filled
 in by :func:`ductuav.ocp.transition.resolve_limits`.
@@ -125,7 +131,7 @@ class TransitionProblem:
     tol_position: float = 0.5
     tol_speed: float = 0.3
     tol_pitch: float = float(np.radians(2.0))
-    sas_gains: tuple[float, float, float, float, float] = (5.0, 10.0, 0.3, 0.6, 0.3)
+    sas_gains: tuple[float, ...] = (5.0, 10.0, 0.3, 0.6, 0.3, 2.0, 150.0, 5.0)
     table: str | None = None
     source: str = "<defaults>"
     raw: dict = field(default_factory=dict, repr=False)
@@ -201,9 +207,11 @@ class TransitionProblem:
 
 
 
-#: [check] keys of the tracking SAS gains, in RateSAS order (k_q, k_theta, k_p, k_phi, k_r)
+#: [check] keys of the tracking SAS gains, in RateSAS order (k_q, k_theta, k_p, k_phi, k_r,
+#: k_vx, k_vz, k_vy)
 SAS_KEYS = ("sas_pitch_rpm_per_dps", "sas_pitch_rpm_per_deg", "sas_roll_deg_per_dps",
-            "sas_roll_deg_per_deg", "sas_yaw_deg_per_dps")
+            "sas_roll_deg_per_deg", "sas_yaw_deg_per_dps", "sas_speed_deg_per_m_s",
+            "sas_climb_rpm_per_m_s", "sas_lateral_deg_per_m_s")
 
 
 def load_problem(path) -> TransitionProblem:
@@ -297,7 +305,7 @@ def load_problem(path) -> TransitionProblem:
         kw["tol_speed"] = ch.float("tol_speed_m_s", 0.0, 1e3, default=0.3, lo_open=True)
         kw["tol_pitch"] = float(np.radians(ch.float("tol_pitch_deg", 0.0, 90.0, default=2.0,
                                                     lo_open=True)))
-        kw["sas_gains"] = tuple(ch.float(key, 0.0, 1e3, default=dflt) for key, dflt in
+        kw["sas_gains"] = tuple(ch.float(key, 0.0, 1e4, default=dflt) for key, dflt in
                                 zip(SAS_KEYS, TransitionProblem.sas_gains, strict=True))
         ch.done()
     root.done()

@@ -47,7 +47,8 @@ along a constant-acceleration speed profile over T_guess = |dV| / guess_accel.
 *Check.* The optimal controls are re-simulated, piecewise constant, on the FULL 6-DOF model
 (:class:`~ductuav.dynamics.simulate.Simulator`, RK4, max(resim_substeps, dt / (tau_m / 4))
 steps per interval), open loop and closed loop (the schedule as feed-forward plus a
-:class:`~ductuav.dynamics.simulate.RateSAS` tracking the OCP's theta(t), q(t) and phi = 0, gains
+:class:`~ductuav.dynamics.simulate.RateSAS` tracking the OCP's theta(t), q(t), forward and
+down speed and phi = 0, gains
 from [check]: the vehicle is unstable in hover, so an open-loop path drifts whatever the
 schedule); the deviation over the horizon and the constraint violations on both paths are
 reported, and the energy is compared with the naive schedule (the trim sweep at constant
@@ -219,9 +220,11 @@ class TransitionResult:
     excess on the re-simulated path (0 = satisfied; units in the keys); naive: the naive
     schedule's energy_J, quasi_static_energy_J, final speed/pitch errors. resim_closed,
     deviation_closed, violations_closed, within_tolerance_closed: the same for the closed-loop
-    re-simulation (the schedule as feed-forward plus a RateSAS tracking the OCP's theta, q and
-    phi = 0; :func:`check_transition`). coarse: the coarse solve of a mesh continuation
-    (intervals, iterations, solve_s, build_s, energy_J), empty when none ran.
+    re-simulation (the schedule as feed-forward plus a RateSAS tracking the OCP's theta, q,
+    forward and down speeds, zero lateral speed and phi = 0; :func:`check_transition`).
+    within_tolerance*: the in-plane deviation (the OCP's states) within the problem's [check]
+    tolerances. coarse: the coarse solve of a mesh continuation (intervals, iterations,
+    solve_s, build_s, energy_J), empty when none ran.
     """
 
     converged: bool
@@ -618,7 +621,8 @@ def path_violations(model, problem: TransitionProblem, limits: Limits, sim, down
 
 
 def deviation(X_ocp15, X_sim15) -> dict:
-    """Max |OCP - simulation| at the nodes (all and final), SI + deg + RPM."""
+    """Max |OCP - simulation| at the nodes (all and final), SI + deg + RPM; ``inplane_*``: in
+    the OCP's vertical plane (north/down, u/w), ``lateral_*``: east and v (not in the OCP)."""
     from ..dynamics.rigid_body import euler_from_quat
 
     def euler(X):
@@ -626,13 +630,19 @@ def deviation(X_ocp15, X_sim15) -> dict:
     e1, e2 = euler(X_ocp15), euler(X_sim15)
     dp = np.linalg.norm(X_ocp15[:, 0:3] - X_sim15[:, 0:3], axis=1)
     dv = np.linalg.norm(X_ocp15[:, 7:10] - X_sim15[:, 7:10], axis=1)
+    dx = X_ocp15 - X_sim15
+    dp_in = np.hypot(dx[:, 0], dx[:, 2])          # north, down: the OCP's plane
+    dv_in = np.hypot(dx[:, 7], dx[:, 9])          # u, w
     de = np.degrees(np.abs(np.angle(np.exp(1j * (e1 - e2)))))
     dr = np.max(np.abs(X_ocp15[:, 13:15] - X_sim15[:, 13:15]), axis=1) / RPM
     return {"position_m": float(dp.max()), "speed_m_s": float(dv.max()),
             "pitch_deg": float(de[:, 1].max()), "roll_deg": float(de[:, 0].max()),
             "yaw_deg": float(de[:, 2].max()), "rpm": float(dr.max()),
             "final_position_m": float(dp[-1]), "final_speed_m_s": float(dv[-1]),
-            "final_pitch_deg": float(de[-1, 1])}
+            "final_pitch_deg": float(de[-1, 1]),
+            "inplane_position_m": float(dp_in.max()), "inplane_speed_m_s": float(dv_in.max()),
+            "lateral_position_m": float(np.abs(dx[:, 1]).max()),
+            "lateral_speed_m_s": float(np.abs(dx[:, 8]).max())}
 
 
 def _accel_trim_solver(dyn: LongitudinalDynamics, tilt: float):
@@ -753,8 +763,9 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
     t_f = np.arange(N * K + 1) * h
     down0 = float(x0[2])
 
-    def within(dev):
-        return bool(dev["position_m"] <= p.tol_position and dev["speed_m_s"] <= p.tol_speed
+    def within(dev):        # the OCP's (longitudinal) states; lateral drift is reported
+        return bool(dev["inplane_position_m"] <= p.tol_position
+                    and dev["inplane_speed_m_s"] <= p.tol_speed
                     and dev["pitch_deg"] <= np.degrees(p.tol_pitch))
 
     sims = []
@@ -762,8 +773,12 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
         ref = None
         if sas is not None:       # theta, q of the OCP at the step starts, phi = 0
             ts = t_f[:-1]
-            ref = np.stack([np.interp(ts, res.t, res.states[:, 2]),
-                            np.interp(ts, res.t, res.states[:, 5]), np.zeros_like(ts)], 1)
+            th, ub, wb = res.states[:, 2], res.states[:, 3], res.states[:, 4]
+            v_fwd = ub * np.cos(th) + wb * np.sin(th)
+            v_down = -ub * np.sin(th) + wb * np.cos(th)
+            ref = np.stack([np.interp(ts, res.t, th), np.interp(ts, res.t, res.states[:, 5]),
+                            np.zeros_like(ts), np.interp(ts, res.t, v_fwd),
+                            np.interp(ts, res.t, v_down)], 1)
         sim = _simulator(model, h, sas)
         Xs = sim.rollout(x0, U_steps, ref=ref)
         U_tot = (np.asarray(sim.control_law.map(len(ref))(np.nan_to_num(Xs[:-1].T),
@@ -811,9 +826,10 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
 def tracking_sas(problem: TransitionProblem):
     """The closed-loop check's RateSAS from the problem's [check] gains (edge units -> SI)."""
     from ..dynamics.simulate import RateSAS
-    kq, kth, kp, kphi, kr = problem.sas_gains
+    kq, kth, kp, kphi, kr, kvx, kvz, kvy = problem.sas_gains
     deg = np.radians(1.0)
-    return RateSAS(k_q=kq * RPM / deg, k_theta=kth * RPM / deg, k_p=kp, k_phi=kphi, k_r=kr)
+    return RateSAS(k_q=kq * RPM / deg, k_theta=kth * RPM / deg, k_p=kp, k_phi=kphi, k_r=kr,
+                   k_vx=kvx * deg, k_vz=kvz * RPM, k_vy=kvy * deg)
 
 
 def _simulator(model, h, sas):
