@@ -239,3 +239,30 @@ def test_cli_simulate_rerun_logs_the_simulated_thrust(table_path, tmp_path):
     assert scale == pytest.approx(0.02, rel=1e-5)           # log_flight's force_scale
     assert vec[0] == pytest.approx(data["Fx_front_N"][i] * scale, abs=1e-5)
     assert disk
+
+
+def test_rate_sas_law_signs():
+    """RateSAS: sinking faster than the reference adds collective; too slow pitches the nose
+    down (front fan slower); drifting right banks left (+ common vane); zero errors, no
+    change."""
+    import casadi as ca
+
+    from ductuav.dynamics.simulate import RateSAS
+    sas = RateSAS(k_q=1.0, k_theta=2.0, k_p=0.1, k_phi=0.5, k_r=0.2, k_vx=0.05, k_vz=3.0,
+                  k_vy=0.1)
+    x = np.zeros(15)
+    x[3] = 1.0                                   # level, heading north
+    u = np.zeros(5)
+
+    def law(x, ref):
+        return np.asarray(sas.law(ca.DM(x), ca.DM(u), ca.DM(ref))).ravel()
+    assert np.allclose(law(x, np.zeros(5)), 0.0)
+    xs = x.copy()
+    xs[9] = 0.5                                  # sinking at 0.5 m/s, reference 0
+    d = law(xs, np.zeros(5))
+    assert d[0] == pytest.approx(1.5) and d[1] == pytest.approx(1.5)
+    d = law(x, np.array([0.0, 0.0, 0.0, 2.0, 0.0]))   # 2 m/s slower than the reference
+    assert d[0] < 0 < d[1]
+    xr = x.copy()
+    xr[8] = 1.0                                  # drifting right at 1 m/s
+    assert law(xr, np.zeros(5))[2] > 0
