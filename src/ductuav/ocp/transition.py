@@ -856,8 +856,9 @@ def ocp_columns(model, res: TransitionResult) -> dict[str, np.ndarray]:
 
 def write_results(result: TransitionResult, out_dir, model=None, *, plots: bool = True
                   ) -> list[Path]:
-    """ocp.csv (nodes), resim.csv (the full-model re-simulation), naive comparison and the
-    summary in run.json (with the problem and provenance), PNG plots. Returns the paths."""
+    """ocp.csv (nodes), resim.csv / resim_closed_loop.csv (the full-model re-simulations, open
+    and closed loop), the naive comparison and the summary in run.json (with the problem and
+    provenance), PNG plots. Returns the paths."""
     import json
 
     from ..cliutil import json_clean
@@ -869,6 +870,8 @@ def write_results(result: TransitionResult, out_dir, model=None, *, plots: bool 
         files.append(write_csv(out / "ocp.csv", ocp_columns(model, result)))
     if result.resim is not None:
         files.append(write_csv(out / "resim.csv", result.resim.columns()))
+    if result.resim_closed is not None:
+        files.append(write_csv(out / "resim_closed_loop.csv", result.resim_closed.columns()))
     meta = {"summary": result.summary(), "problem": result.problem.to_dict(),
             "problem_file": result.problem.raw}
     if model is not None:
