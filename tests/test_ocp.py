@@ -202,3 +202,25 @@ def test_mesh_continuation_reaches_the_direct_optimum(model):
     assert r.summary()["coarse_mesh"]["intervals"] == 10
     with pytest.raises(ConfigError, match="coarse_intervals"):
         replace(base, coarse_intervals=2)
+
+
+def test_compiled_node_equals_sx_node(model):
+    """The C-compiled OCP node (external with its Jacobian) equals the SX node, values and
+    first derivatives, to round-off."""
+    import casadi as ca
+
+    from ductuav.ocp.transition import LongitudinalDynamics
+    dyn = LongitudinalDynamics(model)
+    ext = dyn.compiled_node()
+    assert ext is not dyn.node, "gcc is available here: the node must compile"
+    ocp = TransitionOCP(model, TransitionProblem(intervals=8))
+    x0 = ocp.x0 + np.array([0.0, 0.0, -0.1, 3.0, 0.5, 0.1, 5.0, -5.0])
+    u0 = ocp.trim_start.control
+    X, U = ca.MX.sym("x", 8), ca.MX.sym("u", 5)
+    vals = []
+    for f in (dyn.node, ext):
+        o = ca.vertcat(*f(X, U))
+        J = ca.Function("J", [X, U], [o, ca.jacobian(o, ca.vertcat(X, U))])
+        vals.append([np.asarray(v) for v in J(x0, u0)])
+    for a, b in zip(*vals, strict=True):
+        np.testing.assert_allclose(b, a, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(a).max()))

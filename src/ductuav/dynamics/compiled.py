@@ -248,3 +248,16 @@ class CompiledMap(_CompiledLoop):
             raise ValueError(f"X (n, {self.nx}) expected, got {X.shape}")
         U, W = self._check(U, W, n)
         return self._run(X, U, W, n)
+
+
+def compiled_function(fn: ca.Function, jacobian: bool = True) -> ca.Function:
+    """``fn`` (and its ``jac_<name>``) compiled to C with the fast B-spline, loaded back as a
+    casadi ``external`` with the same name and signature: first derivatives come from the
+    compiled Jacobian (no second derivatives: for L-BFGS solvers). Raises :class:`CompileError`.
+    """
+    cg = ca.CodeGenerator("ductuav_external", {"with_header": False, "casadi_real": "double"})
+    cg.add(fn)
+    if jacobian:
+        cg.add(fn.jacobian())
+    path = _compile(_fast_boor(cg.dump()))
+    return ca.external(fn.name(), str(path))

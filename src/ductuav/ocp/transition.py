@@ -128,6 +128,19 @@ class LongitudinalDynamics:
                                              "power_aft"], opts)
         self.rate = ca.Function("lon_rate", [x, u], [(omega_c - x[6:8]) / model.tau_m],
                                 ["x", "u"], ["rate"])
+        self._compiled = None
+
+    def compiled_node(self) -> ca.Function:
+        """``node`` and its Jacobian compiled to C (:func:`ductuav.dynamics.compiled.
+        compiled_function`: ~2.6x faster Jacobians; first derivatives only, for L-BFGS);
+        the SX ``node`` when no C compiler is available."""
+        if self._compiled is None:
+            from ..dynamics.compiled import CompileError, compiled_function
+            try:
+                self._compiled = compiled_function(self.node)
+            except CompileError:
+                self._compiled = self.node
+        return self._compiled
 
 
 #: Radau IIA tableaux (c, A; b = last row of A, stiffly accurate, c_s = 1), Hairer & Wanner,
@@ -376,7 +389,8 @@ class TransitionOCP:
 
         # dynamics: Radau IIA collocation, K_j = x_k + dt sum_l A_jl f(K_l, u_k)
         Ks = [k for _, k in stages] + [X[:, 1:]]
-        node = self.dyn.node.map(ns * N)
+        node = (self.dyn.node if p.hessian == "exact" or p.expand
+                else self.dyn.compiled_node()).map(ns * N)
         F, LAT, PW, PF, PA = node(ca.horzcat(*Ks), ca.repmat(U, 1, ns))
         Fj = [F[:, j * N:(j + 1) * N] for j in range(ns)]
         Sc = ca.repmat(ca.DM(xs), 1, N)
