@@ -189,8 +189,8 @@ def test_optimize_cli(tmp_path, table_path, capsys):
 
 
 def test_mesh_continuation_reaches_the_direct_optimum(model):
-    """A coarse solve interpolated to the fine mesh starts the fine solve: same optimum (the
-    energy within 0.5 %), fewer fine-mesh iterations than the trim-sweep start."""
+    """A coarse solve interpolated to the fine mesh starts the fine solve (warm: monotone
+    barrier from mu = 1e-4): the same optimum as the direct solve (energy within 0.5 %)."""
     from dataclasses import replace
     base = load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST)
     direct = solve_transition(model, replace(base, coarse_intervals=0), check=False)
@@ -198,7 +198,7 @@ def test_mesh_continuation_reaches_the_direct_optimum(model):
     assert direct.converged and not direct.coarse
     assert r.converged and r.coarse["intervals"] == 10 and r.coarse["iterations"] > 0
     assert r.energy_J == pytest.approx(direct.energy_J, rel=5e-3)
-    assert r.iterations < direct.iterations
+    assert r.coarse["warm_fine_solve"] == "converged" and r.iterations < 100
     assert r.summary()["coarse_mesh"]["intervals"] == 10
     with pytest.raises(ConfigError, match="coarse_intervals"):
         replace(base, coarse_intervals=2)

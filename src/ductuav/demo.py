@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 
-def run_demo(out_dir="ductuav_demo", *, speed: float = 8.0, intervals: int = 60,
+def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 100,
              flow: bool = True, table_path=None) -> dict:
     from .dynamics.scenario import write_sweep
     from .dynamics.trim import trim_sweep
@@ -42,12 +42,14 @@ def run_demo(out_dir="ductuav_demo", *, speed: float = 8.0, intervals: int = 60,
         f" trimmed up to {v_max:.1f} m/s" + ("" if sweep.complete else f" ({sweep.error[:80]})"))
     target = min(speed, v_max)
     problem = TransitionProblem(name="demo_transition", speed_start=0.0, speed_end=target,
-                                intervals=intervals)
+                                intervals=intervals, coarse_intervals=min(15, intervals))
     res = solve_transition(model, problem, raise_on_failure=False)
     write_results(res, out / "transition", model, plots=True)
     say(f"transition 0 -> {target:g} m/s: converged {res.converged}, {res.final_time_s:.2f} s, "
         f"{res.energy_J:.0f} J (naive schedule {res.naive.get('energy_J', float('nan')):.0f} J),"
-        f" IPOPT {res.iterations} it in {res.solve_s:.1f} s")
+        f" IPOPT {res.iterations} it in {res.solve_s:.1f} s; re-simulation in-plane "
+        f"{'within' if res.within_tolerance else 'NOT within'} tolerance open loop, "
+        f"{'within' if res.within_tolerance_closed else 'NOT within'} closed loop")
     rrd = out / "transition.rrd"
     if res.resim is not None:
         record = record_from_sim(res.resim.columns(), model.vehicle, model.table)
@@ -68,8 +70,8 @@ def add_demo_parser(sub) -> None:
     sp = sub.add_parser("demo", help="the main job on the shipped data (trim, OCP, replay, "
                                      "report)")
     sp.add_argument("--out", default="ductuav_demo")
-    sp.add_argument("--speed", type=float, default=8.0, help="cruise speed [m/s]")
-    sp.add_argument("--intervals", type=int, default=60)
+    sp.add_argument("--speed", type=float, default=10.0, help="cruise speed [m/s]")
+    sp.add_argument("--intervals", type=int, default=100)
     sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
     sp.add_argument("--table", help="aero table (default: the shipped one)")
     sp.set_defaults(func=cmd_demo)

@@ -307,6 +307,10 @@ class TransitionResult:
                 "final_residual": dict(self.final_residual)}
 
 
+#: initial barrier parameter of the warm-started fine solve of a mesh continuation
+WARM_MU_INIT = 1e-4
+
+
 # --- the OCP --------------------------------------------------------------------------------------
 class TransitionOCP:
     """The transition NLP in casadi Opti for one model and problem (built in the constructor).
@@ -468,12 +472,23 @@ class TransitionOCP:
         reg = p.weight_smooth * ca.sumsqr(dU) / N
         self.reg, self.J = reg, J
         opti.minimize(J + reg)
+        self.set_solver()
+        self.set_guess()
+
+    def set_solver(self, warm: bool = False):
+        """IPOPT with the problem's options; ``warm``: a warm start near a solution (the
+        interpolated coarse optimum of a mesh continuation): monotone barrier from mu = 1e-4
+        (:data:`WARM_MU_INIT`) instead of the adaptive one, which pushes the iterate away from
+        the start (N = 100: 500 iterations or the 1766 J local optimum, against 81 iterations
+        to the 996.6 J one)."""
+        p = self.problem
         ipopt = {"print_level": int(p.print_level), "max_iter": int(p.max_iter),
                  "tol": float(p.tol), "mu_strategy": "adaptive", "sb": "yes"}
+        if warm:
+            ipopt.update(mu_strategy="monotone", mu_init=WARM_MU_INIT)
         if p.hessian != "exact":
             ipopt["hessian_approximation"] = "limited-memory"
-        opti.solver("ipopt", {"expand": bool(p.expand), "print_time": False}, ipopt)
-        self.set_guess()
+        self.opti.solver("ipopt", {"expand": bool(p.expand), "print_time": False}, ipopt)
 
     # initial guess -------------------------------------------------------------------------------
     def guess(self):
@@ -742,11 +757,24 @@ def solve_transition(model, problem: TransitionProblem, *, intervals: int | None
     if nc and nc < problem.intervals:
         try:
             coarse = TransitionOCP(model, problem.with_intervals(nc)).solve()
-            ocp.set_guess(ocp.guess_from(coarse))
         except ConvergenceError:
             coarse = None          # the fine solve starts from the trim-sweep guess
+    res = None
+    warm = {}
+    if coarse is not None:
+        ocp.set_guess(ocp.guess_from(coarse))
+        ocp.set_solver(warm=True)
+        try:
+            res = ocp.solve()
+            warm = {"warm_fine_solve": "converged"}
+        except ConvergenceError as exc:   # back to the trim-sweep guess, default barrier
+            warm = {"warm_fine_solve": f"failed ({exc.result.status}), re-solved from the "
+                    "trim-sweep guess", "warm_fine_iterations": exc.result.iterations,
+                    "warm_fine_solve_s": exc.result.solve_s}
+            ocp.set_solver()
+            ocp.set_guess()
     try:
-        res = ocp.solve()
+        res = res if res is not None else ocp.solve()
     except ConvergenceError as exc:
         if raise_on_failure:
             raise
@@ -754,7 +782,7 @@ def solve_transition(model, problem: TransitionProblem, *, intervals: int | None
     if coarse is not None:
         res = replace(res, coarse={"intervals": coarse.intervals, "iterations": coarse.iterations,
                                    "solve_s": coarse.solve_s, "build_s": coarse.build_s,
-                                   "energy_J": coarse.energy_J})
+                                   "energy_J": coarse.energy_J, **warm})
     if check:
         res = check_transition(model, ocp, res, same_time=same_time)
     return res
