@@ -1,0 +1,55 @@
+"""Sensitivity of one coupled case to the flow-domain margins (issue 3 diagnosis).
+
+    python scripts/margin_study.py --h 0.030 --speed 18.3 --rpm 6000 \
+        --above 1.5 --below 3 --ahead 1.5 --behind 3 --side 1.5
+
+Margins are in rotor diameters from the vehicle's bounding box (``ductuav.flow.grid.
+grid_around``; the defaults are the solver's). Prints the cells, lift, drag, per-fan thrust and
+the vertical force of each body part (body axes, z down: negative = lift).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--h", type=float, default=0.030, help="grid spacing [m]")
+    ap.add_argument("--speed", type=float, default=18.3, help="airspeed [m/s]")
+    ap.add_argument("--aoa-deg", type=float, default=0.0)
+    ap.add_argument("--rpm", type=float, default=6000.0)
+    for name, dflt in (("above", 1.5), ("below", 3.0), ("ahead", 1.5), ("behind", 3.0),
+                       ("side", 1.5)):
+        ap.add_argument(f"--{name}", type=float, default=dflt, help="margin [rotor diameters]")
+    a = ap.parse_args(argv)
+    import ductuav.coupling.case as case
+    from ductuav.coupling.case import CaseSettings, solve_case
+    from ductuav.flow.grid import grid_around
+    from ductuav.vehicle import load_vehicle
+
+    margins = {k: getattr(a, k) for k in ("above", "below", "ahead", "behind", "side")}
+
+    def around(vehicle, h, **_):
+        return grid_around(vehicle, h, **margins)
+
+    case.grid_around = around                 # the case builds its grid with these margins
+    v = load_vehicle()
+    t0 = time.perf_counter()
+    r, _ = solve_case(v, a.rpm, a.rpm, a.speed, np.radians(a.aoa_deg), CaseSettings(h=a.h))
+    g = around(v, a.h)
+    parts = " / ".join(f"{n} {fz:+.3f}" for n, fz in zip(r.part_names, r.part_force_b[:, 2],
+                                                          strict=True))
+    print(f"h {a.h} m, V {a.speed} m/s, {a.rpm:g} RPM, margins {margins}: cells "
+          f"{int(np.prod(g.shape))} {g.shape}; lift {r.lift:.3f} N, drag {r.drag:.3f} N, thrust "
+          f"{np.round(r.thrust, 3).tolist()} N, part Fz [N] {parts}, M_y {r.pitch_moment:.3f} "
+          f"N m, converged {r.converged}, {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
