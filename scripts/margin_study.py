@@ -23,6 +23,8 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=18.3, help="airspeed [m/s]")
     ap.add_argument("--aoa-deg", type=float, default=0.0)
     ap.add_argument("--rpm", type=float, default=6000.0)
+    ap.add_argument("--window", type=int, default=None,
+                    help="averaging window [BET updates] (default: CaseSettings')")
     for name, dflt in (("above", 1.5), ("below", 3.0), ("ahead", 1.5), ("behind", 3.0),
                        ("side", 1.5)):
         ap.add_argument(f"--{name}", type=float, default=dflt, help="margin [rotor diameters]")
@@ -40,14 +42,16 @@ def main(argv=None) -> int:
     case.grid_around = around                 # the case builds its grid with these margins
     v = load_vehicle()
     t0 = time.perf_counter()
-    r, _ = solve_case(v, a.rpm, a.rpm, a.speed, np.radians(a.aoa_deg), CaseSettings(h=a.h))
+    kw = {} if a.window is None else {"window": a.window, "min_updates": max(20, a.window + 5)}
+    r, _ = solve_case(v, a.rpm, a.rpm, a.speed, np.radians(a.aoa_deg), CaseSettings(h=a.h, **kw))
     g = around(v, a.h)
     parts = " / ".join(f"{n} {fz:+.3f}" for n, fz in zip(r.part_names, r.part_force_b[:, 2],
                                                           strict=True))
     print(f"h {a.h} m, V {a.speed} m/s, {a.rpm:g} RPM, margins {margins}: cells "
           f"{int(np.prod(g.shape))} {g.shape}; lift {r.lift:.3f} N, drag {r.drag:.3f} N, thrust "
           f"{np.round(r.thrust, 3).tolist()} N, part Fz [N] {parts}, M_y {r.pitch_moment:.3f} "
-          f"N m, converged {r.converged}, {time.perf_counter() - t0:.0f} s")
+          f"N m, converged {r.converged} after {r.n_updates} updates, "
+          f"{time.perf_counter() - t0:.0f} s")
     return 0
 
 
