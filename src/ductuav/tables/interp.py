@@ -157,25 +157,38 @@ class AeroTable:
         return self._clamped(self._interpolant, "aero_coefficients")
 
     @cached_property
-    def _subsets(self) -> dict:
+    def _loads_functions(self) -> dict:
         return {}
 
-    def _subset_functions(self, owners: tuple[str, ...]) -> tuple[tuple[int, ...], ca.Function,
-                                                                  ca.Function]:
-        """(channel indices, clamped coefficients, hover slopes) of the owners' channels:
-        the same B-spline fit per channel as the full set (the fit is channel-wise), fewer
-        channels to evaluate (the flight model's per-unit lookups)."""
-        if owners not in self._subsets:
-            sel = tuple(i for i, c in enumerate(self.channels)
-                        if any(c.startswith(o + "_") and c[len(o) + 1:] in _QUANTITIES
-                               for o in owners))
-            if not sel:
-                raise KeyError(f"no channels of {owners}; owners: "
-                               f"{', '.join(self.fan_names + self.part_names)}")
-            name = "aero_" + "_".join(owners)
-            self._subsets[owners] = (sel, self._clamped(self._make_interpolant(sel), name),
-                                     self._make_hover_function(sel))
-        return self._subsets[owners]
+    def _loads_function(self, owners: tuple[str, ...] | None
+                        ) -> tuple[tuple[int, ...], ca.Function]:
+        """(channel indices, casadi Function (mu, alpha, k, mu_x, mu_z) -> c) of the owners'
+        channels (all for None): the clamped table lookup plus the hover first-order term (module
+        docstring). A subset has its own interpolant: the same fit per channel (the B-spline
+        fit is channel-wise), fewer channels to evaluate (the flight model's per-unit lookups).
+        """
+        if owners not in self._loads_functions:
+            if owners is None:
+                sel, table = tuple(range(len(self.channels))), self._function
+            else:
+                sel = tuple(i for i, c in enumerate(self.channels)
+                            if any(c.startswith(o + "_") and c[len(o) + 1:] in _QUANTITIES
+                                   for o in owners))
+                if not sel:
+                    raise KeyError(f"no channels of {owners}; owners: "
+                                   f"{', '.join(self.fan_names + self.part_names)}")
+                table = self._clamped(self._make_interpolant(sel), "aero_" + "_".join(owners))
+            mu, al, k, mx, mz = (ca.MX.sym(n) for n in ("mu", "alpha", "k", "mu_x", "mu_z"))
+            c = table(mu, al, k)
+            if self.mu[0] == 0.0:
+                ab = self._hover_slope_function(sel)(k)
+                n = len(sel)
+                beta = ca.fmax(0.0, 1.0 - (mu / HOVER_BLEND_MU) ** 2) ** 3
+                c = c + beta * (ab[:n] * (mx - mu * ca.cos(al)) + ab[n:] * (mz - mu * ca.sin(al)))
+            self._loads_functions[owners] = (sel, ca.Function(
+                "aero_loads_coefficients", [mu, al, k, mx, mz], [c],
+                ["mu", "alpha", "k", "mu_x", "mu_z"], ["c"]))
+        return self._loads_functions[owners]
 
     @cached_property
     def hover_slopes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -200,11 +213,7 @@ class AeroTable:
             rms[lk] = np.sqrt(np.mean((basis @ coef - S[:, lk, :]) ** 2, axis=0))
         return a, b, rms
 
-    @cached_property
-    def _hover_function(self) -> ca.Function:
-        return self._make_hover_function(tuple(range(len(self.channels))))
-
-    def _make_hover_function(self, sel: tuple[int, ...]) -> ca.Function:
+    def _hover_slope_function(self, sel: tuple[int, ...]) -> ca.Function:
         """casadi Function k -> [a(k); b(k)] (2 len(sel),), k clamped to the box."""
         a, b, _ = self.hover_slopes
         k = ca.MX.sym("k")
@@ -225,26 +234,31 @@ class AeroTable:
     def coefficient_array(self, mu, alpha, k) -> np.ndarray:
         """Coefficients at broadcast points, shape (..., nch). Out-of-box points are clamped
         with an :class:`OutOfTableWarning`."""
-        m, a, kk = np.broadcast_arrays(np.asarray(mu, float), np.asarray(alpha, float),
-                                       np.asarray(k, float))
-        shape = m.shape
-        pts = np.stack([m.ravel(), a.ravel(), kk.ravel()])
+        return self._evaluate(self._function, len(self.channels), mu, alpha, k)
+
+    def _evaluate(self, fn: ca.Function, nch: int, mu, alpha, k, *extra) -> np.ndarray:
+        """``fn(mu, alpha, k, *extra)`` (a clamping casadi Function) at broadcast numpy points,
+        shape (..., nch); warns (:class:`OutOfTableWarning`) for (mu, alpha, k) outside the
+        box."""
+        args = np.broadcast_arrays(*(np.asarray(x, float) for x in (mu, alpha, k, *extra)))
+        shape = args[0].shape
+        pts = np.stack([a.ravel() for a in args])
         if pts.shape[1] == 0:
-            return np.zeros(shape + (len(self.channels),))
+            return np.zeros(shape + (nch,))
         b = self.box
         tol = 1e-12 * np.maximum(1.0, np.abs(b))
-        out = (pts < (b[:, :1] - tol[:, :1])) | (pts > (b[:, 1:] + tol[:, 1:]))
-        if out.any() or not np.all(np.isfinite(pts)):
+        box_pts = pts[:3]
+        out = (box_pts < (b[:, :1] - tol[:, :1])) | (box_pts > (b[:, 1:] + tol[:, 1:]))
+        if out.any() or not np.all(np.isfinite(box_pts)):
             names = [n for n, o in zip(("mu", "alpha", "k"), out.any(axis=1), strict=True) if o]
             warnings.warn(
                 f"{int(out.any(axis=0).sum())} of {pts.shape[1]} point(s) outside the aero "
                 f"table box ({', '.join(names)}; mu [{b[0, 0]:g}, {b[0, 1]:g}], alpha "
                 f"[{np.degrees(b[1, 0]):g}, {np.degrees(b[1, 1]):g}] deg, k "
                 f"[{b[2, 0]:g}, {b[2, 1]:g}]): clamped to the edge", OutOfTableWarning,
-                stacklevel=3)
-        pts = np.clip(pts, b[:, :1], b[:, 1:])
-        c = np.asarray(self._function(pts[0:1], pts[1:2], pts[2:3]))   # (nch, n)
-        return c.T.reshape(shape + (len(self.channels),))
+                stacklevel=4)
+        c = np.asarray(fn(*(pts[i:i + 1] for i in range(pts.shape[0]))))   # (nch, n)
+        return c.T.reshape(shape + (nch,))
 
     def coefficients(self, mu, alpha, k) -> dict[str, np.ndarray]:
         """Coefficients by channel name at broadcast points (numpy); clamped + warned."""
@@ -298,32 +312,14 @@ class AeroTable:
         mu = V / (omega_front * R)
         k = omega_aft / omega_front
         mu_x, mu_z = u / (omega_front * R), w / (omega_front * R)
-        if owners is None:
-            sel = tuple(range(len(self.channels)))
-            fn, hover_fn = self._function, self._hover_function
-        else:
-            sel, fn, hover_fn = self._subset_functions(tuple(owners))
-        nch = len(sel)
+        sel, fn = self._loads_function(None if owners is None else tuple(owners))
         if symbolic:
-            c = fn(mu, alpha, k)
-            if self.mu[0] == 0.0:
-                ab = hover_fn(k)
-                beta = ca.fmax(0.0, 1.0 - (mu / HOVER_BLEND_MU) ** 2) ** 3
-                c = c + beta * (ab[:nch] * (mu_x - mu * ca.cos(alpha))
-                                + ab[nch:] * (mu_z - mu * ca.sin(alpha)))
+            c = fn(mu, alpha, k, mu_x, mu_z)
 
             def col(j):
                 return c[j]
         else:
-            arr = self.coefficient_array(mu, alpha, k)[..., list(sel)]
-            if self.mu[0] == 0.0:
-                kk = np.clip(np.asarray(k, float), self.k[0], self.k[-1])
-                ab = np.asarray(hover_fn(kk.reshape(1, -1))).T.reshape(kk.shape + (2 * nch,))
-                beta = (np.maximum(0.0, 1.0 - (np.asarray(mu) / HOVER_BLEND_MU) ** 2) ** 3)
-                ex = (np.asarray(mu_x - mu * np.cos(alpha)))[..., None]
-                ez = (np.asarray(mu_z - mu * np.sin(alpha)))[..., None]
-                arr = arr + np.asarray(beta)[..., None] * (ab[..., :nch] * ex
-                                                           + ab[..., nch:] * ez)
+            arr = self._evaluate(fn, len(sel), mu, alpha, k, mu_x, mu_z)
 
             def col(j):
                 return arr[..., j]
