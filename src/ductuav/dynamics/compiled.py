@@ -135,15 +135,21 @@ class CompileError(RuntimeError):
 
 
 def cache_dir() -> Path:
-    """Folder of the compiled rollouts: ``$DUCTUAV_CACHE`` or ``~/.cache/ductuav``."""
+    """Folder of the compiled libraries: ``$DUCTUAV_CACHE`` or ``~/.cache/ductuav``."""
     return Path(os.environ.get("DUCTUAV_CACHE", Path.home() / ".cache" / "ductuav"))
+
+
+def _generated(*fns: ca.Function) -> str:
+    """casadi C code of ``fns`` with the fast B-spline evaluation."""
+    cg = ca.CodeGenerator("ductuav_generated", {"with_header": False, "casadi_real": "double"})
+    for f in fns:
+        cg.add(f)
+    return _fast_boor(cg.dump())
 
 
 def _source(step: ca.Function, chain: bool) -> str:
     name = step.name()
-    cg = ca.CodeGenerator("ductuav_rollout", {"with_header": False, "casadi_real": "double"})
-    cg.add(step)
-    code = _fast_boor(cg.dump())
+    code = _generated(step)
     loop = (_LOOP.replace("STEP", name).replace("CHAIN", "1" if chain else "0")
             .replace("NU", str(step.size1_in(1))).replace("NW", str(step.size1_in(2)))
             .replace("NIN", str(step.size1_in(0))).replace("NX", str(step.size1_out(0))))
@@ -165,7 +171,7 @@ def _fast_boor(code: str) -> str:
 
 def _compile(src: str) -> Path:
     digest = hashlib.sha256(src.encode()).hexdigest()[:20]
-    out = cache_dir() / f"rollout_{digest}.so"
+    out = cache_dir() / f"ductuav_{digest}.so"
     if out.is_file():
         return out
     cc = os.environ.get("CC", "gcc")
@@ -173,9 +179,9 @@ def _compile(src: str) -> Path:
         raise CompileError(f"no C compiler {cc!r} on PATH (set $CC)")
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
-        c_file = Path(tmp) / "rollout.c"
+        c_file = Path(tmp) / "generated.c"
         c_file.write_text(src)
-        so_tmp = Path(tmp) / "rollout.so"
+        so_tmp = Path(tmp) / "generated.so"
         proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", "-o", str(so_tmp), str(c_file),
                                "-lm"], capture_output=True, text=True)
         if proc.returncode != 0:
@@ -250,14 +256,9 @@ class CompiledMap(_CompiledLoop):
         return self._run(X, U, W, n)
 
 
-def compiled_function(fn: ca.Function, jacobian: bool = True) -> ca.Function:
-    """``fn`` (and its ``jac_<name>``) compiled to C with the fast B-spline, loaded back as a
+def compiled_function(fn: ca.Function) -> ca.Function:
+    """``fn`` and its ``jac_<name>`` compiled to C with the fast B-spline, loaded back as a
     casadi ``external`` with the same name and signature: first derivatives come from the
     compiled Jacobian (no second derivatives: for L-BFGS solvers). Raises :class:`CompileError`.
     """
-    cg = ca.CodeGenerator("ductuav_external", {"with_header": False, "casadi_real": "double"})
-    cg.add(fn)
-    if jacobian:
-        cg.add(fn.jacobian())
-    path = _compile(_fast_boor(cg.dump()))
-    return ca.external(fn.name(), str(path))
+    return ca.external(fn.name(), str(_compile(_generated(fn, fn.jacobian()))))

@@ -115,8 +115,7 @@ def control_history(u_trim, signals, t) -> np.ndarray:
 
 
 # --- integrator -------------------------------------------------------------------------------
-def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step", opts=None
-                      ) -> ca.Function:
+def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step") -> ca.Function:
     """casadi Function (x, u, w) -> x after one RK4 step of ``f(x, u, w)`` with fixed dt."""
     nx = f.size1_in(0)
     x = ca.SX.sym("x", nx)
@@ -127,7 +126,7 @@ def rk4_step_function(f: ca.Function, dt: float, name: str = "rk4_step", opts=No
     k3 = f(x + dt / 2 * k2, u, w)
     k4 = f(x + dt * k3, u, w)
     xn = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function(name, [x, u, w], [xn], ["x", "u", "w"], ["x_next"], opts or {})
+    return ca.Function(name, [x, u, w], [xn], ["x", "u", "w"], ["x_next"])
 
 
 @dataclass(frozen=True)
@@ -237,6 +236,14 @@ class Simulator:
              else np.asarray(ref, float).reshape(U.shape[0], N_REF))
         return np.hstack([U, R])
 
+    def total_controls(self, X, U, ref=None) -> np.ndarray:
+        """Controls (n, 5) applied at the states X (n, 15): U plus the SAS's share (U itself
+        without a SAS); ``ref`` as for :meth:`rollout`."""
+        if self.sas is None:
+            return np.atleast_2d(np.asarray(U, float))
+        Ue = self.extend(U, ref)
+        return np.asarray(self.control_law.map(Ue.shape[0])(np.nan_to_num(X).T, Ue.T)).T
+
     def outputs(self, X, U, W) -> dict[str, np.ndarray]:
         """:meth:`FlightModel.outputs` at the rows of X (n, 15), U (n, 5), W (n, 3) (compiled
         with ``jit``)."""
@@ -328,8 +335,7 @@ def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, sign
         raise ConfigError(f"wind_b must have shape ({n + 1}, 3), got {W.shape}")
     X = sim.rollout(np.asarray(x0, float), U[:-1], W[:-1])
     finite = bool(np.all(np.isfinite(X)))
-    if sim.sas is not None:
-        U = np.asarray(sim.control_law.map(n + 1)(np.nan_to_num(X.T), sim.extend(U).T)).T
+    U = sim.total_controls(X, U)
     outs = sim.outputs(np.nan_to_num(X), U, W)
     qerr = float(np.nanmax(np.abs(np.linalg.norm(X[:, QUAT], axis=1) - 1.0)))
     res = SimResult(t, X, U, W, outs, float(dt), qerr, finite, sim.jit)

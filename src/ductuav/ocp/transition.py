@@ -48,11 +48,10 @@ along a constant-acceleration speed profile over T_guess = |dV| / guess_accel.
 (:class:`~ductuav.dynamics.simulate.Simulator`, RK4, max(resim_substeps, dt / (tau_m / 4))
 steps per interval), open loop and closed loop (the schedule as feed-forward plus a
 :class:`~ductuav.dynamics.simulate.RateSAS` tracking the OCP's theta(t), q(t), forward and
-down speed and phi = 0, gains
-from [check]: the vehicle is unstable in hover, so an open-loop path drifts whatever the
-schedule); the deviation over the horizon and the constraint violations on both paths are
-reported, and the energy is compared with the naive schedule (the trim sweep at constant
-acceleration, see :func:`check_transition`).
+down speed, zero lateral speed and phi = 0, gains from [check]: the vehicle is unstable in
+hover, so an open-loop path drifts whatever the schedule); the deviation over the horizon
+and the constraint violations on both paths are reported, and the energy is compared with
+the naive schedule (the trim sweep at constant acceleration, see :func:`check_transition`).
 """
 
 from __future__ import annotations
@@ -758,7 +757,7 @@ def solve_transition(model, problem: TransitionProblem, *, intervals: int | None
         try:
             coarse = TransitionOCP(model, problem.with_intervals(nc)).solve()
         except ConvergenceError:
-            coarse = None          # the fine solve starts from the trim-sweep guess
+            pass                   # the fine solve starts from the trim-sweep guess
     res = None
     warm = {}
     if coarse is not None:
@@ -790,8 +789,9 @@ def solve_transition(model, problem: TransitionProblem, *, intervals: int | None
 
 def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
                      same_time: bool = True) -> TransitionResult:
-    """Re-simulate res's controls open loop on the full model (step h / resim_substeps), with
-    deviations and path constraint violations; compare the energy with the naive schedule
+    """Re-simulate res's controls on the full model (step h / resim_substeps), open loop and
+    with the tracking SAS (:func:`tracking_sas`, :func:`tracking_reference`), with deviations
+    and path constraint violations; compare the energy with the naive schedule
     (:func:`naive_schedule`: the trim sweep at constant acceleration, quasi-steady) over the
     naive time T_n = max(T*, |dV| / guess_accel) and over T*, and (``same_time``) with the
     optimum at the final time fixed to T_n (one more solve)."""
@@ -810,26 +810,15 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
                     and dev["inplane_speed_m_s"] <= p.tol_speed
                     and dev["pitch_deg"] <= np.degrees(p.tol_pitch))
 
-    sims = []
-    for sas in (None, tracking_sas(p)):
-        ref = None
-        if sas is not None:       # theta, q of the OCP at the step starts, phi = 0
-            ts = t_f[:-1]
-            th, ub, wb = res.states[:, 2], res.states[:, 3], res.states[:, 4]
-            v_fwd = ub * np.cos(th) + wb * np.sin(th)
-            v_down = -ub * np.sin(th) + wb * np.cos(th)
-            ref = np.stack([np.interp(ts, res.t, th), np.interp(ts, res.t, res.states[:, 5]),
-                            np.zeros_like(ts), np.interp(ts, res.t, v_fwd),
-                            np.interp(ts, res.t, v_down)], 1)
+    def resimulate(sas, ref):
         sim = _simulator(model, h, sas)
         Xs = sim.rollout(x0, U_steps, ref=ref)
-        U_tot = (np.asarray(sim.control_law.map(len(ref))(np.nan_to_num(Xs[:-1].T),
-                                                           sim.extend(U_steps, ref).T)).T
-                 if sas is not None else U_steps)
-        rs = _sim_result(model, t_f, Xs, U_tot, h)
-        dev = deviation(res.states_full, Xs[::K])
-        sims.append((rs, Xs, dev, path_violations(model, p, ocp.limits, rs, down0=down0)))
-    (rs, Xs, dev, viol), (rs_c, _, dev_c, viol_c) = sims
+        rs = _sim_result(model, t_f, Xs, sim.total_controls(Xs[:-1], U_steps, ref), h)
+        return rs, Xs, deviation(res.states_full, Xs[::K]), path_violations(
+            model, p, ocp.limits, rs, down0=down0)
+
+    rs, Xs, dev, viol = resimulate(None, None)
+    rs_c, _, dev_c, viol_c = resimulate(tracking_sas(p), tracking_reference(res, t_f[:-1]))
     ok = within(dev)
     # naive: the trim sweep at constant acceleration, quasi-steady (accelerated trims), over
     # the naive time |dV| / guess_accel (or T* when longer) and over T*; the optimum with the
@@ -863,6 +852,15 @@ def check_transition(model, ocp: TransitionOCP, res: TransitionResult, *,
     return replace(res, resim=rs, resim_states=Xs, deviation=dev, within_tolerance=bool(ok),
                    violations=viol, naive=naive, resim_closed=rs_c, deviation_closed=dev_c,
                    violations_closed=viol_c, within_tolerance_closed=within(dev_c))
+
+
+def tracking_reference(res: TransitionResult, t) -> np.ndarray:
+    """(len(t), 5) SAS references at times t from the OCP: theta, q, phi = 0, the forward and
+    down earth-axis speeds (theta, u, w of the nodes, linear in time)."""
+    th, ub, wb = res.states[:, 2], res.states[:, 3], res.states[:, 4]
+    cols = (th, res.states[:, 5], np.zeros_like(th), ub * np.cos(th) + wb * np.sin(th),
+            -ub * np.sin(th) + wb * np.cos(th))
+    return np.stack([np.interp(t, res.t, c) for c in cols], axis=1)
 
 
 def tracking_sas(problem: TransitionProblem):
