@@ -34,15 +34,40 @@ def coefficients(mu, aoa, k):
             + _P[4] * mu**2 * np.sin(2.0 * aoa) + _P[5] * (k - 1.0) ** 2 * mu + _P[6] * mu**3)
 
 
+def case_result(vehicle, rpm_front, rpm_aft, speed, aoa_rad, rho, fan, part, *, inflow_speed,
+                blade_alpha, converged, residual, n_updates, n_steps, wall_s):
+    """A CaseResult from coefficients with the table scaling: fan (2, 8) = Fx Fy Fz Mx My Mz
+    torque power per fan (rotor loads about its hub), part (3, 6) = forces and moments of
+    front_duct, aft_duct, body about the reference point; disk fields (2, nr, npsi) as given."""
+    R = vehicle.rotor.radius
+    area = np.pi * R * R
+    vt = rpm_front * np.pi / 30.0 * R
+    f_sc, m_sc, p_sc = rho * area * vt**2, rho * area * R * vt**2, rho * area * vt**3
+    fan_force, fan_moment = fan[:, 0:3] * f_sc, fan[:, 3:6] * m_sc
+    part_force, part_moment = part[:, :3] * f_sc, part[:, 3:] * m_sc
+    pos = np.array([vehicle.fan(n).position for n in ("front", "aft")])
+    force = part_force.sum(0) + fan_force.sum(0)
+    moment = part_moment.sum(0) + fan_moment.sum(0) + np.cross(pos, fan_force).sum(0)
+    lift, drag = lift_drag(force, aoa_rad)
+    zeros = np.zeros_like(inflow_speed)
+    return CaseResult(
+        rpm=np.array([rpm_front, rpm_aft]), speed=float(speed), aoa=float(aoa_rad),
+        fan_names=("front", "aft"), part_names=("front_duct", "aft_duct", "body"),
+        fan_force_b=fan_force, fan_moment_b=fan_moment, thrust=-fan_force[:, 2],
+        torque=fan[:, 6] * m_sc, power=fan[:, 7] * p_sc,
+        inflow_b=np.zeros(inflow_speed.shape + (3,)), inflow_speed=inflow_speed,
+        blade_alpha=blade_alpha, blade_phi=zeros, blade_dT=zeros, part_force_b=part_force,
+        part_moment_b=part_moment, lift=lift, drag=drag, pitch_moment=float(moment[1]),
+        force_b=force, moment_b=moment, converged=converged, residual=residual,
+        n_updates=n_updates, n_steps=n_steps, wall_s=wall_s)
+
+
 def synthetic_case(vehicle, rpm_front, rpm_aft, speed, aoa_rad, settings, warm_state=None):
     delay = float(os.environ.get("DUCTUAV_SYNTH_SLEEP", "0") or 0)
     if delay:
         time.sleep(delay)
     rho = float((settings or {}).get("rho", 1.225))
-    R = vehicle.rotor.radius
-    area = np.pi * R * R
-    omega = rpm_front * np.pi / 30.0
-    vt = omega * R
+    vt = rpm_front * np.pi / 30.0 * vehicle.rotor.radius
     mu, k = speed / vt, rpm_aft / rpm_front
     c = coefficients(mu, aoa_rad, k)
     warm_u = 0.0 if warm_state is None else float(np.mean(warm_state["u"])) / vt
@@ -52,30 +77,13 @@ def synthetic_case(vehicle, rpm_front, rpm_aft, speed, aoa_rad, settings, warm_s
         if not (isinstance(warm_state["step"], int) and isinstance(warm_state["t"], float)):
             raise TypeError("warm state scalars came back with the wrong type")
         c[1] += 1e-9 * warm_state["step"]
-    f_sc, m_sc, p_sc = rho * area * vt**2, rho * area * R * vt**2, rho * area * vt**3
-    fan = c[:16].reshape(2, 8)
-    fan_force = fan[:, 0:3] * f_sc
-    fan_moment = fan[:, 3:6] * m_sc
-    torque, power = fan[:, 6] * m_sc, fan[:, 7] * p_sc
-    part = c[16:].reshape(3, 6)
-    part_force, part_moment = part[:, :3] * f_sc, part[:, 3:] * m_sc
     psi = 2 * np.pi * np.arange(NPSI) / NPSI
     ri = np.arange(NR)[:, None]
     inflow = vt * (0.1 + mu * np.cos(psi)[None, :] + 0.01 * ri) * np.array([1.0, k])[:, None, None]
     balpha = 0.1 + 0.05 * mu * np.sin(psi)[None, None, :] + 0.0 * ri + np.zeros((2, 1, 1))
-    pos = np.array([vehicle.fan(n).position for n in ("front", "aft")])
-    force = part_force.sum(0) + fan_force.sum(0)
-    moment = part_moment.sum(0) + fan_moment.sum(0) + np.cross(pos, fan_force).sum(0)
-    lift, drag = lift_drag(force, aoa_rad)
-    zeros = np.zeros((2, NR, NPSI))
-    result = CaseResult(
-        rpm=np.array([rpm_front, rpm_aft]), speed=float(speed), aoa=float(aoa_rad),
-        fan_names=("front", "aft"), part_names=("front_duct", "aft_duct", "body"),
-        fan_force_b=fan_force, fan_moment_b=fan_moment, thrust=-fan_force[:, 2],
-        torque=torque, power=power, inflow_b=np.zeros((2, NR, NPSI, 3)),
-        inflow_speed=inflow, blade_alpha=balpha, blade_phi=zeros, blade_dT=zeros,
-        part_force_b=part_force, part_moment_b=part_moment, lift=lift, drag=drag,
-        pitch_moment=float(moment[1]), force_b=force, moment_b=moment,
+    result = case_result(
+        vehicle, rpm_front, rpm_aft, speed, aoa_rad, rho, c[:16].reshape(2, 8),
+        c[16:].reshape(3, 6), inflow_speed=inflow, blade_alpha=balpha,
         converged=not (aoa_rad > 0.3 and mu > 0 and k > 1.0),
         residual=1e-4 * (1.0 + mu) * np.ones(2),
         n_updates=3 if warm_state is not None else 10, n_steps=100, wall_s=delay)

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _synthetic_case import case_result
 
-from ductuav.coupling.result import CaseResult, lift_drag
 from ductuav.tables.spec import _make
 
 # --- the notional aero table (shared with test_trim.py / test_simulate.py / the benchmark) ----
@@ -53,27 +53,14 @@ def notional_case(vehicle, rpm_front, rpm_aft, speed, aoa_rad, settings, warm_st
     """A case function for ``build_table`` (see :func:`notional_coefficients`)."""
     rho = float((settings or {}).get("rho", 1.225))
     R = vehicle.rotor.radius
-    area = np.pi * R * R
     vt = rpm_front * np.pi / 30.0 * R
     mu, k = speed / vt, rpm_aft / rpm_front
     pos = np.array([vehicle.fan(n).position for n in ("front", "aft")])
     fan, part = notional_coefficients(mu, aoa_rad, k, pos[0, 0], pos[1, 0], R)
-    f_sc, m_sc, p_sc = rho * area * vt**2, rho * area * R * vt**2, rho * area * vt**3
-    fan_force, fan_moment = fan[:, :3] * f_sc, fan[:, 3:6] * m_sc
-    part_force, part_moment = part[:, :3] * f_sc, part[:, 3:] * m_sc
-    force = part_force.sum(0) + fan_force.sum(0)
-    moment = part_moment.sum(0) + fan_moment.sum(0) + np.cross(pos, fan_force).sum(0)
-    lift, drag = lift_drag(force, aoa_rad)
     z = np.zeros((2, _NR, _NPSI))
-    res = CaseResult(
-        rpm=np.array([rpm_front, rpm_aft]), speed=float(speed), aoa=float(aoa_rad),
-        fan_names=("front", "aft"), part_names=("front_duct", "aft_duct", "body"),
-        fan_force_b=fan_force, fan_moment_b=fan_moment, thrust=-fan_force[:, 2],
-        torque=fan[:, 6] * m_sc, power=fan[:, 7] * p_sc, inflow_b=np.zeros((2, _NR, _NPSI, 3)),
-        inflow_speed=z + vt * 0.1, blade_alpha=z + 0.1, blade_phi=z, blade_dT=z,
-        part_force_b=part_force, part_moment_b=part_moment, lift=lift, drag=drag,
-        pitch_moment=float(moment[1]), force_b=force, moment_b=moment, converged=True,
-        residual=np.full(2, 1e-6), n_updates=1, n_steps=1, wall_s=0.0)
+    res = case_result(vehicle, rpm_front, rpm_aft, speed, aoa_rad, rho, fan, part,
+                      inflow_speed=z + vt * 0.1, blade_alpha=z + 0.1, converged=True,
+                      residual=np.full(2, 1e-6), n_updates=1, n_steps=1, wall_s=0.0)
     return res, {}
 
 

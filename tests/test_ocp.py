@@ -12,7 +12,6 @@ within 3 deg; every path constraint holds on the re-simulated path within 1 cm a
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -166,9 +165,8 @@ def test_scenario_files_load():
 
 
 def test_optimize_cli(tmp_path, table_path, capsys):
-    from ductuav.ocp.cli import add_optimize_parser
-    p = argparse.ArgumentParser()
-    add_optimize_parser(p.add_subparsers(dest="command", required=True))
+    from ductuav.cli import build_parser
+    p = build_parser()
     out = tmp_path / "out"
     args = p.parse_args(["optimize", str(SCENARIOS / "transition.toml"), "--out", str(out),
                          "--table", str(table_path), "--intervals", "16", "--json",

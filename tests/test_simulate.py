@@ -3,13 +3,13 @@ CLI (notional table of test_dynamics)."""
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from ductuav.cli import build_parser
 from ductuav.dynamics import DrydenTurbulence, find_trim, load_scenario
 from ductuav.dynamics.simulate import (
     Doublet,
@@ -175,18 +175,9 @@ def test_scenario_errors_name_file_and_key(tmp_path, extra, key):
     assert str(p) in msg and key in msg
 
 
-def _parser():
-    from ductuav.dynamics.cli import add_simulate_parser, add_trim_parser
-    p = argparse.ArgumentParser(prog="ductuav")
-    sub = p.add_subparsers(dest="command", required=True)
-    add_trim_parser(sub)
-    add_simulate_parser(sub)
-    return p
-
-
 def test_cli_simulate_writes_results(table_path, tmp_path, capsys):
     out = tmp_path / "run"
-    args = _parser().parse_args(["simulate", str(SCENARIOS / "step_pitch.toml"), "--out",
+    args = build_parser().parse_args(["simulate", str(SCENARIOS / "step_pitch.toml"), "--out",
                                  str(out), "--table", str(table_path), "--no-jit"])
     assert args.func(args) == 0
     lines = (out / "results.csv").read_text().splitlines()
@@ -216,7 +207,7 @@ def test_cli_simulate_rerun_logs_the_simulated_thrust(table_path, tmp_path):
     from rerun.chunk import RrdReader
 
     out = tmp_path / "run"
-    args = _parser().parse_args(["simulate", str(SCENARIOS / "step_pitch.toml"), "--out",
+    args = build_parser().parse_args(["simulate", str(SCENARIOS / "step_pitch.toml"), "--out",
                                  str(out), "--table", str(table_path), "--no-jit",
                                  "--no-plots", "--rerun", "save"])
     assert args.func(args) == 0

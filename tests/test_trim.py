@@ -3,13 +3,13 @@ test_dynamics (physically signed, not the D1A's numbers)."""
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import casadi as ca
 import numpy as np
 import pytest
 
+from ductuav.cli import build_parser
 from ductuav.dynamics import find_trim, load_flight_model, optimise_trim, trim_sweep
 from ductuav.dynamics.rigid_body import quat_from_euler
 from ductuav.errors import ConvergenceError
@@ -79,17 +79,8 @@ def test_optimised_trim_saves_power_with_the_tilt(model):
     assert np.max(np.abs(xd[7:13])) < 1e-8
 
 
-def _parser():
-    from ductuav.dynamics.cli import add_simulate_parser, add_trim_parser
-    p = argparse.ArgumentParser(prog="ductuav")
-    sub = p.add_subparsers(dest="command", required=True)
-    add_trim_parser(sub)
-    add_simulate_parser(sub)
-    return p
-
-
 def test_cli_trim_json(table_path, capsys):
-    args = _parser().parse_args(["trim", "--speed", "6", "--climb-deg", "2", "--table",
+    args = build_parser().parse_args(["trim", "--speed", "6", "--climb-deg", "2", "--table",
                                  str(table_path), "--json"])
     assert args.func(args) == 0
     d = json.loads(capsys.readouterr().out)
@@ -99,7 +90,7 @@ def test_cli_trim_json(table_path, capsys):
 
 
 def test_cli_sweep_writes_csv_and_png(table_path, tmp_path, capsys):
-    args = _parser().parse_args(["trim", "--sweep", "0:4:2", "--table", str(table_path),
+    args = build_parser().parse_args(["trim", "--sweep", "0:4:2", "--table", str(table_path),
                                  "--out", str(tmp_path / "sw")])
     assert args.func(args) == 0
     csv = (tmp_path / "sw" / "trim_sweep.csv").read_text().splitlines()
