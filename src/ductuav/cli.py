@@ -66,7 +66,8 @@ def cmd_solve(args) -> int:
         polar = load_polar(args.polar, aspect_ratio=v.rotor.aspect_ratio)
         v = dataclasses.replace(v, rotor=dataclasses.replace(v.rotor, polar=polar))
     settings = CaseSettings.for_grid(args.grid, rotor_model=args.rotor_model,
-                                     max_updates=args.max_updates)
+                                     max_updates=args.max_updates,
+                                     domain="tunnel" if args.tunnel else "free")
     rpm_aft = args.rpm if args.rpm_aft is None else args.rpm_aft
 
     def progress(k, res):
@@ -128,6 +129,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--grid", choices=("test", "coarse", "medium", "fine"), default="coarse")
     sp.add_argument("--rotor-model", choices=("bet", "uniform"), default="bet")
     sp.add_argument("--max-updates", type=int, default=200)
+    sp.add_argument("--tunnel", action="store_true",
+                    help="slip walls of the Hammond test section (60.9 x 91.4 cm) instead of "
+                         "free air; speed > 0, AoA 0")
     sp.add_argument("--vehicle")
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_solve)

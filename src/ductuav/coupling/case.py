@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
 from ..flow.geometry import Geometry
-from ..flow.grid import freestream_b, grid_around
+from ..flow.grid import freestream_b, grid_around, grid_in_tunnel
 from ..flow.solver import FlowSolver
 from ..rotor.bet import BladeDisk, element_forces_h, solve_bet
 from ..rotor.disk import disk_grid, element_positions_h, hub_to_body
@@ -52,6 +52,7 @@ class CaseSettings:
     uniform_thrust: float = 5.39        # [N] per fan for rotor_model = "uniform"
     tip_loss: bool = False              # the thesis's coupled runs had none (sec. 5.1)
     geometry: str = "fuselage"          # "fuselage", "ducts" or "none"
+    domain: str = "free"                # "free" (open box) or "tunnel" (Hammond test section)
 
     def __post_init__(self):
         if not 0.003 <= self.h <= 0.1:
@@ -61,6 +62,8 @@ class CaseSettings:
         if self.rotor_model not in ("bet", "uniform"):
             raise ConfigError(f"CaseSettings.rotor_model = {self.rotor_model!r}: 'bet' or "
                               "'uniform'")
+        if self.domain not in ("free", "tunnel"):
+            raise ConfigError(f"CaseSettings.domain = {self.domain!r}: 'free' or 'tunnel'")
         if self.update_interval < 1 or self.window < 2 or self.max_updates < self.min_updates:
             raise ConfigError("CaseSettings: need update_interval >= 1, window >= 2, "
                               "max_updates >= min_updates")
@@ -112,10 +115,14 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     R_hb = np.stack([hub_to_body(t) for t in tilts])
     centers = np.stack([f.position for f in fans])
 
-    grid = grid_around(vehicle, s.h)
+    tunnel = s.domain == "tunnel"
+    if tunnel and (speed <= 0.0 or aoa != 0.0):
+        raise ConfigError(f"domain 'tunnel' needs speed > 0 and AoA 0 (got {speed} m/s, "
+                          f"{np.degrees(aoa):g} deg): the walls are parallel to the flow")
+    grid = grid_in_tunnel(vehicle, s.h) if tunnel else grid_around(vehicle, s.h)
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
     V_inf_b = freestream_b(speed, aoa)
-    solver = FlowSolver(grid, geom, V_inf_b)
+    solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel))
     if warm_state is not None:
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)

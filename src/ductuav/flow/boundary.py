@@ -1,7 +1,11 @@
-"""Open boundary conditions of the box: ghost velocities, face pressures, ghost viscosity.
+"""Boundary conditions of the box: ghost velocities, face pressures, ghost viscosity.
 
-Every face of the box is open. A face is an *inflow face* when the freestream enters through
-it, V_inf . n < 0 (n the outward normal); all other faces (and every face in hover) are
+Each axis of the box has either two open faces or two slip walls (``walls[a]``; a wind-tunnel
+test section: walls on y and z, open ends in x). A wall is a symmetry plane: zero normal
+velocity on the face, mirrored ghosts (normal component odd, tangential even: no shear),
+d p / dn = 0 (ghost p = p inside; the Poisson axis is Neumann). The rest of this docstring is
+about open faces. An open face is an *inflow face* when the freestream enters through
+it, V_inf . n < 0 (n the outward normal); all other open faces (and every face in hover) are
 *outflow faces*.
 
 Velocity (ghost layers, used by the advection/diffusion stencils):
@@ -33,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ConfigError
 from .grid import NG
 
 
@@ -56,25 +61,68 @@ def _outgoing(un, stagger_axis):
 
 
 class OpenBoundary:
-    """Open-box boundary conditions for freestream ``V_inf_b`` (3,) [m/s] and density ``rho``."""
+    """Box boundary conditions for freestream ``V_inf_b`` (3,) [m/s] and density ``rho``;
+    ``walls`` (3 bools): slip walls on both faces of that axis, else open faces."""
 
-    def __init__(self, grid, V_inf_b, rho):
+    def __init__(self, grid, V_inf_b, rho, walls=(False, False, False)):
         self.grid = grid
         self.V = np.asarray(V_inf_b, dtype=float).copy()
         self.rho = float(rho)
+        self.walls = tuple(bool(x) for x in walls)
+        if len(self.walls) != 3 or all(self.walls):
+            raise ConfigError(f"walls = {walls!r}: 3 flags, at least one axis open")
         self.p0 = 0.5 * self.rho * float(self.V @ self.V)
         tol = 1e-12 * max(1.0, float(np.abs(self.V).max()))
+        for a in range(3):
+            if self.walls[a] and abs(self.V[a]) > tol:
+                raise ConfigError(
+                    f"the freestream {np.round(self.V, 6).tolist()} m/s crosses the walls "
+                    f"normal to {'xyz'[a]}; in a tunnel the flow must be parallel to the walls "
+                    f"(angle of attack and sideslip 0)")
         # inflow[a][side]: side 0 = low face (n = -e_a), 1 = high face (n = +e_a)
         self.inflow = [[bool(-self.V[a] < -tol), bool(self.V[a] < -tol)] for a in range(3)]
         self.p_face = [[None, None] for _ in range(3)]
 
+    @property
+    def ghost_sign(self) -> np.ndarray:
+        """Ghost factor of the pressure correction per axis: -1 open (phi = 0), +1 wall."""
+        return np.array([1.0 if wl else -1.0 for wl in self.walls])
+
+    @property
+    def poisson_bc(self) -> tuple:
+        return tuple("neumann" if wl else "dirichlet" for wl in self.walls)
+
     # ------------------------------------------------------------------ velocity ghosts
+    def zero_wall_normal(self, u, v, w):
+        """Zero normal velocity on the wall faces (padded arrays)."""
+        g = NG
+        for a, arr in enumerate((u, v, w)):
+            if self.walls[a]:
+                arr[_sl(a, g)] = 0.0
+                arr[_sl(a, g + self.grid.shape[a])] = 0.0
+
+    def _fill_wall(self, a, c, arr):
+        """Mirror ghosts across the two walls normal to axis ``a`` (odd for c == a)."""
+        g = NG
+        na = self.grid.shape[a]
+        if c == a:   # faces at g and g + na
+            for m in range(1, g + 1):
+                arr[_sl(a, g - m)] = -arr[_sl(a, g + m)]
+                arr[_sl(a, g + na + m)] = -arr[_sl(a, g + na - m)]
+        else:        # cells g .. g + na - 1; the walls lie between ghost and cell
+            for m in range(1, g + 1):
+                arr[_sl(a, g - m)] = arr[_sl(a, g + m - 1)]
+                arr[_sl(a, g + na - 1 + m)] = arr[_sl(a, g + na - m)]
+
     def fill_velocity(self, u, v, w):
         """Fill the ghost layers of the padded u, v, w (axis by axis: edges and corners too)."""
         g = NG
         n = self.grid.shape
         for a in range(3):
             for c, arr in enumerate((u, v, w)):
+                if self.walls[a]:
+                    self._fill_wall(a, c, arr)
+                    continue
                 na = n[a]
                 if c == a:  # normal component: boundary faces at g and g + na
                     lo_b, hi_b = g, g + na
@@ -134,6 +182,10 @@ class OpenBoundary:
         half_rho = 0.5 * self.rho
         for a in range(3):
             na = self.grid.shape[a]
+            if self.walls[a]:
+                p[_sl(a, g - 1)] = p[_sl(a, g)]
+                p[_sl(a, g + na)] = p[_sl(a, g + na - 1)]
+                continue
             for side in (0, 1):
                 ub = self.face_velocity(a, side, u, v, w)
                 sgn = -1.0 if side == 0 else 1.0

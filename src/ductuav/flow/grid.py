@@ -246,3 +246,50 @@ def grid_around(vehicle, h: float, above: float = 1.5, below: float = 3.0, ahead
     if np.prod(shape) > 20_000_000:
         raise ConfigError(f"grid_around: h = {h:g} m gives {np.prod(shape)} cells (> 2e7)")
     return Grid(h, np.array(new_lo), tuple(shape))
+
+
+# Hammond wind tunnel test section of the D1A tests and of the thesis's CFD domain
+# (ch. 2.2, Momentum Source Mesh): 60.9 cm wide (y) x 91.4 cm high (z).
+HAMMOND_WIDTH = 0.609
+HAMMOND_HEIGHT = 0.914
+
+
+def grid_in_tunnel(vehicle, h: float, width: float = HAMMOND_WIDTH,
+                   height: float = HAMMOND_HEIGHT, ahead: float = 1.5,
+                   behind: float = 3.0) -> Grid:
+    """A grid of spacing ``h`` [m] filling a tunnel test section ``width`` (y) x ``height``
+    (z) [m], centred on the fuselage (y = 0, mid-height of the body), with ``ahead`` and
+    ``behind`` rotor diameters of open test section in x as in :func:`grid_around`.
+
+    The grid lines are those of ``grid_around(vehicle, h)`` (the same lattice, so the vehicle
+    is discretised identically and a tunnel/free-air difference is the walls' alone); the
+    cross-section has the cell count within one of width / h that centres it best on the
+    lattice (the walls move by at most h from the nominal ones). The solver puts slip walls on the y
+    and z faces (``walls=(False, True, True)``).
+    """
+    h = float(h)
+    if not math.isfinite(h) or h <= 0.0:
+        raise ConfigError(f"grid_in_tunnel: h = {h!r} must be > 0")
+    for name, m in (("width", width), ("height", height), ("ahead", ahead),
+                    ("behind", behind)):
+        if not math.isfinite(m) or m < 0.0:
+            raise ConfigError(f"grid_in_tunnel: {name} = {m!r} must be >= 0")
+    free = grid_around(vehicle, h, ahead=ahead, behind=behind)
+    lo_v, hi_v = vehicle_extent(vehicle)
+    z_mid = 0.5 * (lo_v[2] + hi_v[2])
+    if width < (hi_v[1] - lo_v[1]) + 4 * h or height < (hi_v[2] - lo_v[2]) + 4 * h:
+        raise ConfigError(f"grid_in_tunnel: a {width} x {height} m section does not hold the "
+                          f"vehicle ({hi_v[1] - lo_v[1]:.3f} x {hi_v[2] - lo_v[2]:.3f} m) with "
+                          f"2 cells of air on each side at h = {h} m")
+    lo, shape = [free.lo[0]], [free.shape[0]]
+    for a, (centre, size) in enumerate(((0.0, width), (z_mid, height)), start=1):
+        best = None
+        for n in (round(size / h) - 1, round(size / h), round(size / h) + 1):
+            lo_a = free.lo[a] + round((centre - 0.5 * n * h - free.lo[a]) / h) * h
+            off = abs(lo_a + 0.5 * n * h - centre)   # off-centre shift of the section
+            key = (round(off / h, 6), abs(n * h - size))
+            if best is None or key < best[0]:
+                best = (key, n, lo_a)
+        lo.append(best[2])
+        shape.append(best[1])
+    return Grid(h, np.array(lo), tuple(shape))

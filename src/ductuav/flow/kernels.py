@@ -267,11 +267,12 @@ def divergence(u, v, w, h, ng, out):
 
 
 @njit(cache=True, parallel=True)
-def project(u, v, w, p, phi, c, ng):
+def project(u, v, w, p, phi, c, gs, ng):
     """u -= c grad(phi) on all interior faces, p += phi; c = dt / (rho h).
 
-    phi (nx, ny, nz) is the pressure increment with phi = 0 on the box faces: the ghost value
-    outside a boundary face is -phi of the cell inside, so the boundary gradient is 2 phi / h.
+    phi (nx, ny, nz) is the pressure increment; the ghost value outside a boundary face of axis
+    a is gs[a] times phi of the cell inside: gs = -1 on open faces (phi = 0 on the face, the
+    boundary gradient is 2 phi / h), gs = +1 on walls (d phi / dn = 0, no correction).
     """
     nx, ny, nz = phi.shape
     for i in prange(nx + 1):
@@ -279,24 +280,24 @@ def project(u, v, w, p, phi, c, ng):
         for j in range(ny):
             J = j + ng
             for k in range(nz):
-                pr = phi[i, j, k] if i < nx else -phi[nx - 1, j, k]
-                pl = phi[i - 1, j, k] if i > 0 else -phi[0, j, k]
+                pr = phi[i, j, k] if i < nx else gs[0] * phi[nx - 1, j, k]
+                pl = phi[i - 1, j, k] if i > 0 else gs[0] * phi[0, j, k]
                 u[I, J, k + ng] -= c * (pr - pl)
     for i in prange(nx):
         I = i + ng
         for j in range(ny + 1):
             J = j + ng
             for k in range(nz):
-                pr = phi[i, j, k] if j < ny else -phi[i, ny - 1, k]
-                pl = phi[i, j - 1, k] if j > 0 else -phi[i, 0, k]
+                pr = phi[i, j, k] if j < ny else gs[1] * phi[i, ny - 1, k]
+                pl = phi[i, j - 1, k] if j > 0 else gs[1] * phi[i, 0, k]
                 v[I, J, k + ng] -= c * (pr - pl)
     for i in prange(nx):
         I = i + ng
         for j in range(ny):
             J = j + ng
             for k in range(nz + 1):
-                pr = phi[i, j, k] if k < nz else -phi[i, j, nz - 1]
-                pl = phi[i, j, k - 1] if k > 0 else -phi[i, j, 0]
+                pr = phi[i, j, k] if k < nz else gs[2] * phi[i, j, nz - 1]
+                pl = phi[i, j, k - 1] if k > 0 else gs[2] * phi[i, j, 0]
                 w[I, J, k + ng] -= c * (pr - pl)
             for k in range(nz):
                 p[I, J, k + ng] += phi[i, j, k]

@@ -11,8 +11,8 @@ One step (:meth:`FlowSolver.step`), forward Euler + incremental projection (Chor
 
     1. nu    = nu_0 + (C_s h)^2 |S(u^n)|                                   (kernels)
     2. u*    = u^n + dt [ -div(u u) + div(nu grad u) + f/rho - grad(p^n)/rho ]
-    3. load  = rho chi u* dV / dt  summed per part;   u* <- (1 - chi) u*
-    4. lap(phi) = rho/dt div(u*),   phi = 0 on the box faces                (FFT, poisson)
+    3. load  = rho chi u* dV / dt  summed per part;   u* <- (1 - chi) u*;  u*.n = 0 on walls
+    4. lap(phi) = rho/dt div(u*),   phi = 0 on open faces, d phi/dn = 0 on walls (FFT)
     5. u^{n+1} = u* - dt/rho grad(phi),   p^{n+1} = p^n + phi
     6. ghosts and face pressures from u^{n+1}                               (boundary)
 
@@ -69,11 +69,13 @@ class FlowSolver:
     cs : Smagorinsky constant;  cfl : Courant number (0 < cfl <= 0.5)
     threads : numba threads (at most 2 here);  u_limit : speed [m/s] taken as divergence
     dt_max : largest time step [s] (default cfl h / 0.5 m/s)
+    walls : per axis, slip walls on both faces instead of open ones (a tunnel: (False, True,
+        True)); see :mod:`boundary`
     """
 
     def __init__(self, grid: Grid, geometry, V_inf_b, rho: float = 1.225, nu: float = 1.5e-5,
                  cs: float = 0.17, cfl: float = 0.4, threads: int = 1, u_limit: float = 300.0,
-                 dt_max: float | None = None):
+                 dt_max: float | None = None, walls=(False, False, False)):
         if not isinstance(grid, Grid):
             raise ConfigError("FlowSolver: grid must be a ductuav.flow.Grid")
         V = np.asarray(V_inf_b, dtype=float)
@@ -125,8 +127,10 @@ class FlowSolver:
         self._F_applied = np.zeros(3)
         self._M_applied = np.zeros(3)
 
-        self.bc = OpenBoundary(grid, V, self.rho)
-        self.poisson = PoissonFFT(grid.shape, grid.h, workers=threads)
+        self.bc = OpenBoundary(grid, V, self.rho, walls)
+        self.walls = self.bc.walls
+        self._gs = self.bc.ghost_sign
+        self.poisson = PoissonFFT(grid.shape, grid.h, bc=self.bc.poisson_bc, workers=threads)
         self._lo = np.asarray(grid.lo, dtype=float)
 
         self.t = 0.0
@@ -215,10 +219,12 @@ class FlowSolver:
                           self._lo, NG, self._v2, self._loads[1])
         kernels.predict_w(*args, self.f[2], self.chi[2], self.labels[2], dt, g.h, self.rho,
                           self._lo, NG, self._w2, self._loads[2])
+        self.bc.zero_wall_normal(self._u2, self._v2, self._w2)
         kernels.divergence(self._u2, self._v2, self._w2, g.h, NG, self._div)
         self._div *= self.rho / dt
         phi = self.poisson.solve(self._div)
-        kernels.project(self._u2, self._v2, self._w2, self.p, phi, dt / (self.rho * g.h), NG)
+        kernels.project(self._u2, self._v2, self._w2, self.p, phi, dt / (self.rho * g.h), self._gs,
+                        NG)
         self.u, self._u2 = self._u2, self.u
         self.v, self._v2 = self._v2, self.v
         self.w, self._w2 = self._w2, self.w
