@@ -82,7 +82,9 @@ def test_uniform_freestream_preserved():
 
 def test_poisson_inverts_its_operator():
     rng = np.random.default_rng(1)
-    for bc in (("dirichlet",) * 3, ("dirichlet", "neumann", "dirichlet")):
+    for bc in (("dirichlet",) * 3, ("dirichlet", "neumann", "dirichlet"),
+               (("neumann", "dirichlet"), "neumann", ("dirichlet", "neumann")),
+               ("neumann",) * 3):
         P = PoissonFFT((10, 8, 12), 0.03, bc)
         rhs = rng.normal(size=(10, 8, 12))
         if P.singular:

@@ -111,3 +111,57 @@ def test_solve_cli_in_tunnel(capsys):
     for k in ("lift_N", "drag_N", "thrust_front_N", "thrust_aft_N", "pitch_moment_Nm"):
         assert np.isfinite(out[k])
     assert 5.0 < out["lift_N"] < 20.0 and out["drag_N"] > 0.0
+
+
+def _glauert_disk_velocity(T, V, A, C, rho=1.225):
+    """Mean disk velocity of an actuator disk (area A, thrust T) in a closed tunnel (area C) at
+    speed V, by 1-D momentum theory (Glauert): far downstream slipstream (A1, u1) and outer
+    stream u2 at one static pressure p2; continuity C V = A1 u1 + (C - A1) u2, the disk's
+    total-pressure jump T/A = rho/2 (u1^2 - u2^2), the outer Bernoulli p0 - p2 =
+    rho/2 (u2^2 - V^2) and axial momentum T + (p0 - p2) C = rho (A1 u1^2 + (C - A1) u2^2 - C V^2).
+    Returns A1 u1 / A (C -> infinity gives V/2 + sqrt(V^2/4 + T/(2 rho A)))."""
+    from scipy.optimize import fsolve
+
+    def eq(x):
+        A1, u1, u2 = x
+        dp = 0.5 * rho * (u2 ** 2 - V ** 2)
+        return [A1 * u1 + (C - A1) * u2 - C * V, T / A - 0.5 * rho * (u1 ** 2 - u2 ** 2),
+                T + dp * C - rho * (A1 * u1 ** 2 + (C - A1) * u2 ** 2 - C * V ** 2)]
+
+    A1, u1, _ = fsolve(eq, [0.6 * A, V + 5.0, V], xtol=1e-12)
+    return A1 * u1 / A
+
+
+def test_disk_in_closed_tunnel_follows_glauert_blockage():
+    """An actuator disk thrusting along a square tunnel (A/C = 0.34) sees less inflow than in
+    free air (the walls confine the outer flow): the solver's tunnel/free ratio of the mean disk
+    velocity equals Glauert's momentum-theory ratio within 2 % (the disk-smearing bias of the
+    grid cancels in the ratio)."""
+    from ductuav.coupling.transfer import DiskTransfer
+
+    R, T, V, rho = 0.119, 3.0, 4.0, 1.225
+    A = np.pi * R * R
+    h = R / 6
+    side = 18 * h                        # tunnel section (0.357 m)^2
+    ratio_theory = (_glauert_disk_velocity(T, V, A, side * side)
+                    / _glauert_disk_velocity(T, V, A, 1e6))
+    assert ratio_theory < 0.95           # a real blockage effect to detect
+
+    def disk_velocity(n_side, walls):
+        g = Grid(h, [-n_side * h / 2, -n_side * h / 2, -15 * h], (n_side, n_side, 48))
+        s = FlowSolver(g, None, np.array([0.0, 0.0, V]), walls=walls)
+        tr = DiskTransfer(g, [[0.0, 0.0, 0.0]], np.eye(3)[None], [1],
+                          np.linspace(0.0, R, 9), 32)
+        F = np.zeros((1, 8, 32, 3))
+        F[..., 2] = T * tr.area / tr.area.sum()
+        s.set_force(*tr.spread(F))
+        s.run_for(0.3)                   # > 1.5 flow-throughs of the 0.95 m box at V
+        W = tr.sample(s, offset=0.0)[0, ..., 2]
+        return float((W * tr.area).sum() / tr.area.sum())
+
+    v_tunnel = disk_velocity(18, (True, True, False))
+    v_free = disk_velocity(54, (False, False, False))
+    ratio = v_tunnel / v_free
+    print(f"disk velocity tunnel {v_tunnel:.3f}, free {v_free:.3f} m/s: ratio {ratio:.4f}, "
+          f"Glauert {ratio_theory:.4f}")
+    assert ratio == pytest.approx(ratio_theory, rel=0.02)

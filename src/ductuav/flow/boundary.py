@@ -3,12 +3,15 @@
 Each axis of the box has either two open faces or two slip walls (``walls[a]``; a wind-tunnel
 test section: walls on y and z, open ends in x). A wall is a symmetry plane: zero normal
 velocity on the face, mirrored ghosts (normal component odd, tangential even: no shear),
-d p / dn = 0 (ghost p = p inside; the Poisson axis is Neumann). The rest of this docstring is
-about open faces. An open face is an *inflow face* when the freestream enters through
-it, V_inf . n < 0 (n the outward normal); all other open faces (and every face in hover) are
-*outflow faces*.
+d p / dn = 0 (ghost p = p inside, Neumann in the Poisson solve). Between walls the inflow
+face is a *velocity inlet*: u = V_inf on the face and in the ghosts, d p / dn = 0, so the
+tunnel runs at its set speed whatever the model does to the flow (a total-pressure inlet
+would let the fans pump more air through the section, or the drag choke it). Without walls
+(free air) every face is *open*, as described below. An open face is an *inflow face* when
+the freestream enters through it, V_inf . n < 0 (n the outward normal); all other open faces
+(and every face in hover) are *outflow faces*.
 
-Velocity (ghost layers, used by the advection/diffusion stencils):
+Velocity (ghost layers, used by the advection/diffusion stencils), open faces:
 
 * inflow face: every component's ghost = the freestream value (Dirichlet), except where the
   local flow leaves through the face (a wake blown against the freestream, e.g. the fans'
@@ -62,7 +65,9 @@ def _outgoing(un, stagger_axis):
 
 class OpenBoundary:
     """Box boundary conditions for freestream ``V_inf_b`` (3,) [m/s] and density ``rho``;
-    ``walls`` (3 bools): slip walls on both faces of that axis, else open faces."""
+    ``walls`` (3 bools): slip walls on both faces of that axis, else open faces (with walls,
+    the inflow faces are velocity inlets). ``kind[a][side]``: "open", "wall" or "inlet"
+    (side 0 = low face, n = -e_a; 1 = high face, n = +e_a)."""
 
     def __init__(self, grid, V_inf_b, rho, walls=(False, False, False)):
         self.grid = grid
@@ -79,27 +84,33 @@ class OpenBoundary:
                     f"the freestream {np.round(self.V, 6).tolist()} m/s crosses the walls "
                     f"normal to {'xyz'[a]}; in a tunnel the flow must be parallel to the walls "
                     f"(angle of attack and sideslip 0)")
-        # inflow[a][side]: side 0 = low face (n = -e_a), 1 = high face (n = +e_a)
         self.inflow = [[bool(-self.V[a] < -tol), bool(self.V[a] < -tol)] for a in range(3)]
+        tunnel = any(self.walls)
+        self.kind = [["wall"] * 2 if self.walls[a] else
+                     ["inlet" if (tunnel and self.inflow[a][s]) else "open" for s in (0, 1)]
+                     for a in range(3)]
         self.p_face = [[None, None] for _ in range(3)]
 
     @property
     def ghost_sign(self) -> np.ndarray:
-        """Ghost factor of the pressure correction per axis: -1 open (phi = 0), +1 wall."""
-        return np.array([1.0 if wl else -1.0 for wl in self.walls])
+        """(3, 2) ghost factor of the pressure correction per face: -1 on open faces (phi = 0
+        on the face), +1 on walls and velocity inlets (d phi / dn = 0)."""
+        return np.array([[-1.0 if k == "open" else 1.0 for k in ks] for ks in self.kind])
 
     @property
     def poisson_bc(self) -> tuple:
-        return tuple("neumann" if wl else "dirichlet" for wl in self.walls)
+        return tuple(tuple("dirichlet" if k == "open" else "neumann" for k in ks)
+                     for ks in self.kind)
 
     # ------------------------------------------------------------------ velocity ghosts
-    def zero_wall_normal(self, u, v, w):
-        """Zero normal velocity on the wall faces (padded arrays)."""
+    def fix_normal(self, u, v, w):
+        """Set the prescribed normal velocity on wall (0) and inlet (V) faces (padded)."""
         g = NG
         for a, arr in enumerate((u, v, w)):
-            if self.walls[a]:
-                arr[_sl(a, g)] = 0.0
-                arr[_sl(a, g + self.grid.shape[a])] = 0.0
+            for side, idx in ((0, g), (1, g + self.grid.shape[a])):
+                k = self.kind[a][side]
+                if k != "open":
+                    arr[_sl(a, idx)] = 0.0 if k == "wall" else self.V[a]
 
     def _fill_wall(self, a, c, arr):
         """Mirror ghosts across the two walls normal to axis ``a`` (odd for c == a)."""
@@ -131,7 +142,9 @@ class OpenBoundary:
                 normal = (u, v, w)[a]
                 for side, ghosts, b in ((0, slice(0, g), lo_b), (1, slice(hi_b + 1, None), hi_b)):
                     inside = arr[_sl(a, slice(b, b + 1))]
-                    if self.inflow[a][side]:
+                    if self.kind[a][side] == "inlet":
+                        arr[_sl(a, ghosts)] = self.V[c]
+                    elif self.inflow[a][side]:
                         i_n = g if side == 0 else g + na
                         un = (-1.0 if side == 0 else 1.0) * normal[_sl(a, i_n)]
                         out = _outgoing(un, None if c == a else (c if c < a else c - 1))
@@ -187,6 +200,10 @@ class OpenBoundary:
                 p[_sl(a, g + na)] = p[_sl(a, g + na - 1)]
                 continue
             for side in (0, 1):
+                if self.kind[a][side] == "inlet":
+                    i_in = g if side == 0 else g + na - 1
+                    p[_sl(a, i_in - 1 if side == 0 else i_in + 1)] = p[_sl(a, i_in)]
+                    continue
                 ub = self.face_velocity(a, side, u, v, w)
                 sgn = -1.0 if side == 0 else 1.0
                 un = sgn * ub[a]

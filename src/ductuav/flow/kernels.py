@@ -270,9 +270,10 @@ def divergence(u, v, w, h, ng, out):
 def project(u, v, w, p, phi, c, gs, ng):
     """u -= c grad(phi) on all interior faces, p += phi; c = dt / (rho h).
 
-    phi (nx, ny, nz) is the pressure increment; the ghost value outside a boundary face of axis
-    a is gs[a] times phi of the cell inside: gs = -1 on open faces (phi = 0 on the face, the
-    boundary gradient is 2 phi / h), gs = +1 on walls (d phi / dn = 0, no correction).
+    phi (nx, ny, nz) is the pressure increment; the ghost value outside the boundary face
+    (axis a, side s: 0 low, 1 high) is gs[a, s] times phi of the cell inside: gs = -1 on open
+    faces (phi = 0 on the face, the boundary gradient is 2 phi / h), gs = +1 on walls and
+    velocity inlets (d phi / dn = 0, no correction).
     """
     nx, ny, nz = phi.shape
     for i in prange(nx + 1):
@@ -280,24 +281,24 @@ def project(u, v, w, p, phi, c, gs, ng):
         for j in range(ny):
             J = j + ng
             for k in range(nz):
-                pr = phi[i, j, k] if i < nx else gs[0] * phi[nx - 1, j, k]
-                pl = phi[i - 1, j, k] if i > 0 else gs[0] * phi[0, j, k]
+                pr = phi[i, j, k] if i < nx else gs[0, 1] * phi[nx - 1, j, k]
+                pl = phi[i - 1, j, k] if i > 0 else gs[0, 0] * phi[0, j, k]
                 u[I, J, k + ng] -= c * (pr - pl)
     for i in prange(nx):
         I = i + ng
         for j in range(ny + 1):
             J = j + ng
             for k in range(nz):
-                pr = phi[i, j, k] if j < ny else gs[1] * phi[i, ny - 1, k]
-                pl = phi[i, j - 1, k] if j > 0 else gs[1] * phi[i, 0, k]
+                pr = phi[i, j, k] if j < ny else gs[1, 1] * phi[i, ny - 1, k]
+                pl = phi[i, j - 1, k] if j > 0 else gs[1, 0] * phi[i, 0, k]
                 v[I, J, k + ng] -= c * (pr - pl)
     for i in prange(nx):
         I = i + ng
         for j in range(ny):
             J = j + ng
             for k in range(nz + 1):
-                pr = phi[i, j, k] if k < nz else gs[2] * phi[i, j, nz - 1]
-                pl = phi[i, j, k - 1] if k > 0 else gs[2] * phi[i, j, 0]
+                pr = phi[i, j, k] if k < nz else gs[2, 1] * phi[i, j, nz - 1]
+                pl = phi[i, j, k - 1] if k > 0 else gs[2, 0] * phi[i, j, 0]
                 w[I, J, k + ng] -= c * (pr - pl)
             for k in range(nz):
                 p[I, J, k + ng] += phi[i, j, k]

@@ -10,7 +10,12 @@ Boundary type per axis (both faces of the axis the same):
   -4 sin^2(pi k / 2n) / h^2; the k = 0 mode of an all-Neumann box is singular and is set to
   zero (the mean of phi is arbitrary; the right-hand side must then have zero mean).
 
-The eigenvalue sum is precomputed once; a solve is two real transforms and one division.
+* mixed, ``("neumann", "dirichlet")`` (low face Neumann, high face Dirichlet; a tunnel's
+  velocity inlet and outlet): DCT-IV, eigenvectors cos(pi (k+1/2)(j+1/2) / n); the reverse,
+  ``("dirichlet", "neumann")``: DST-IV; both with eigenvalues -4 sin^2(pi (k+1/2) / 2n) / h^2.
+
+An axis's entry is one type (both faces) or a (low, high) pair. The eigenvalue sum is
+precomputed once; a solve is two real transforms and one division.
 """
 
 from __future__ import annotations
@@ -21,25 +26,47 @@ import scipy.fft as sfft
 from ..errors import ConfigError
 
 _TYPES = ("dirichlet", "neumann")
+# (forward, inverse, type) per (low, high) face pair
+_TRANSFORMS = {("dirichlet", "dirichlet"): (sfft.dst, sfft.idst, 2),
+               ("neumann", "neumann"): (sfft.dct, sfft.idct, 2),
+               ("neumann", "dirichlet"): (sfft.dct, sfft.idct, 4),
+               ("dirichlet", "neumann"): (sfft.dst, sfft.idst, 4)}
+
+
+def _faces(bc) -> tuple:
+    """Per axis (low, high) face types from one type or a pair per axis."""
+    bc = tuple(bc)
+    out = []
+    for b in bc:
+        pair = (b, b) if isinstance(b, str) else tuple(b)
+        if len(pair) != 2 or any(x not in _TYPES for x in pair):
+            out = None
+            break
+        out.append(pair)
+    if out is None or len(out) != 3:
+        raise ConfigError(f"PoissonFFT: bc = {bc!r}; per axis one of {_TYPES} or a "
+                          "(low, high) pair of them")
+    return tuple(out)
 
 
 class PoissonFFT:
     """Solver of lap(phi) = r for a fixed grid shape, spacing ``h`` and boundary types."""
 
     def __init__(self, shape, h, bc=("dirichlet",) * 3, workers: int = 1):
-        if any(b not in _TYPES for b in bc) or len(bc) != 3:
-            raise ConfigError(f"PoissonFFT: bc = {bc!r}; each axis one of {_TYPES}")
+        self.bc = _faces(bc)
         self.shape = tuple(int(n) for n in shape)
         self.h = float(h)
-        self.bc = tuple(bc)
         self.workers = int(workers)
+        self._tf = [_TRANSFORMS[b] for b in self.bc]
         lam = np.zeros(self.shape)
         for a, (n, b) in enumerate(zip(self.shape, self.bc, strict=True)):
             k = np.arange(n)
-            if b == "dirichlet":
+            if b == ("dirichlet", "dirichlet"):
                 ev = -4.0 * np.sin(np.pi * (k + 1) / (2 * n)) ** 2 / self.h ** 2
-            else:
+            elif b == ("neumann", "neumann"):
                 ev = -4.0 * np.sin(np.pi * k / (2 * n)) ** 2 / self.h ** 2
+            else:
+                ev = -4.0 * np.sin(np.pi * (k + 0.5) / (2 * n)) ** 2 / self.h ** 2
             sh = [1, 1, 1]
             sh[a] = n
             lam = lam + ev.reshape(sh)
@@ -51,24 +78,20 @@ class PoissonFFT:
             self.inv_lam.flat[0] = 0.0
 
     def _fwd(self, a):
-        for ax, b in enumerate(self.bc):
-            f = sfft.dst if b == "dirichlet" else sfft.dct
-            a = f(a, type=2, axis=ax, norm="ortho", workers=self.workers,
-                  overwrite_x=True)
+        for ax, (f, _, t) in enumerate(self._tf):
+            a = f(a, type=t, axis=ax, norm="ortho", workers=self.workers, overwrite_x=True)
         return a
 
     def _inv(self, a):
-        for ax, b in enumerate(self.bc):
-            f = sfft.idst if b == "dirichlet" else sfft.idct
-            a = f(a, type=2, axis=ax, norm="ortho", workers=self.workers,
-                  overwrite_x=True)
+        for ax, (_, f, t) in enumerate(self._tf):
+            a = f(a, type=t, axis=ax, norm="ortho", workers=self.workers, overwrite_x=True)
         return a
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """phi with lap(phi) = rhs (shape ``self.shape``); ``rhs`` is not modified."""
         if rhs.shape != self.shape:
             raise ConfigError(f"PoissonFFT.solve: rhs shape {rhs.shape} != {self.shape}")
-        if all(b == "dirichlet" for b in self.bc):
+        if all(b == ("dirichlet", "dirichlet") for b in self.bc):
             a = sfft.dstn(rhs, type=2, norm="ortho", workers=self.workers)
             a *= self.inv_lam
             return sfft.idstn(a, type=2, norm="ortho", workers=self.workers, overwrite_x=True)
@@ -80,10 +103,9 @@ class PoissonFFT:
     def laplacian(phi: np.ndarray, h: float, bc=("dirichlet",) * 3) -> np.ndarray:
         """The discrete operator (for tests): ghost -phi (Dirichlet) or +phi (Neumann)."""
         out = -6.0 * phi
-        for ax, b in enumerate(bc):
-            s = -1.0 if b == "dirichlet" else 1.0
-            lo = np.take(phi, [0], axis=ax) * s
-            hi = np.take(phi, [-1], axis=ax) * s
+        for ax, (b_lo, b_hi) in enumerate(_faces(bc)):
+            lo = np.take(phi, [0], axis=ax) * (-1.0 if b_lo == "dirichlet" else 1.0)
+            hi = np.take(phi, [-1], axis=ax) * (-1.0 if b_hi == "dirichlet" else 1.0)
             ext = np.concatenate([lo, phi, hi], axis=ax)
             n = phi.shape[ax]
             out = out + np.take(ext, range(0, n), axis=ax) + np.take(ext, range(2, n + 2), axis=ax)

@@ -11,8 +11,8 @@ One step (:meth:`FlowSolver.step`), forward Euler + incremental projection (Chor
 
     1. nu    = nu_0 + (C_s h)^2 |S(u^n)|                                   (kernels)
     2. u*    = u^n + dt [ -div(u u) + div(nu grad u) + f/rho - grad(p^n)/rho ]
-    3. load  = rho chi u* dV / dt  summed per part;   u* <- (1 - chi) u*;  u*.n = 0 on walls
-    4. lap(phi) = rho/dt div(u*),   phi = 0 on open faces, d phi/dn = 0 on walls (FFT)
+    3. load  = rho chi u* dV / dt  summed per part;   u* <- (1 - chi) u*;  u*.n fixed on walls/inlets
+    4. lap(phi) = rho/dt div(u*),   phi = 0 on open faces, d phi/dn = 0 on walls/inlets
     5. u^{n+1} = u* - dt/rho grad(phi),   p^{n+1} = p^n + phi
     6. ghosts and face pressures from u^{n+1}                               (boundary)
 
@@ -219,7 +219,7 @@ class FlowSolver:
                           self._lo, NG, self._v2, self._loads[1])
         kernels.predict_w(*args, self.f[2], self.chi[2], self.labels[2], dt, g.h, self.rho,
                           self._lo, NG, self._w2, self._loads[2])
-        self.bc.zero_wall_normal(self._u2, self._v2, self._w2)
+        self.bc.fix_normal(self._u2, self._v2, self._w2)
         kernels.divergence(self._u2, self._v2, self._w2, g.h, NG, self._div)
         self._div *= self.rho / dt
         phi = self.poisson.solve(self._div)
