@@ -139,7 +139,7 @@ def test_disk_in_closed_tunnel_follows_glauert_blockage():
     grid cancels in the ratio)."""
     from ductuav.coupling.transfer import DiskTransfer
 
-    R, T, V, rho = 0.119, 3.0, 4.0, 1.225
+    R, T, V = 0.119, 3.0, 4.0
     A = np.pi * R * R
     h = R / 6
     side = 18 * h                        # tunnel section (0.357 m)^2

@@ -11,7 +11,7 @@ One step (:meth:`FlowSolver.step`), forward Euler + incremental projection (Chor
 
     1. nu    = nu_0 + (C_s h)^2 |S(u^n)|                                   (kernels)
     2. u*    = u^n + dt [ -div(u u) + div(nu grad u) + f/rho - grad(p^n)/rho ]
-    3. load  = rho chi u* dV / dt  summed per part;   u* <- (1 - chi) u*;  u*.n fixed on walls/inlets
+    3. load  = rho chi u* dV / dt  per part;  u* <- (1 - chi) u*;  u*.n fixed on walls/inlets
     4. lap(phi) = rho/dt div(u*),   phi = 0 on open faces, d phi/dn = 0 on walls/inlets
     5. u^{n+1} = u* - dt/rho grad(phi),   p^{n+1} = p^n + phi
     6. ghosts and face pressures from u^{n+1}                               (boundary)
