@@ -24,8 +24,8 @@ def test_bundled_d1a_matches_the_thesis_geometry():
     v = load_vehicle()
     assert v.rotor.radius == pytest.approx(0.119)          # D = 23.8 cm
     assert v.rotor.blades == 3
-    assert v.rotor.chord[-1] == pytest.approx(0.012, abs=5e-4)        # ~1.2-1.3 cm tip chord
-    assert np.degrees(v.rotor.pitch[-1]) == pytest.approx(13.2, abs=0.2)
+    assert v.rotor.chord[-1] == pytest.approx(0.0127, abs=1e-4)       # ~1.3 cm [0.5 in] tip
+    assert np.degrees(v.rotor.pitch[-1]) == pytest.approx(14.0, abs=0.05)  # ~14 deg tip pitch
     gap = v.duct.inner_radius / v.rotor.radius - 1
     assert gap == pytest.approx(0.02, abs=0.002)           # ~2 % tip gap
     assert [f.spin for f in v.fans] == [1, -1]             # counter-rotating
@@ -78,3 +78,23 @@ def test_rotor_file_has_the_vehicle_rotor_schema(tmp_path, text):
     assert r.radius == pytest.approx(0.119)
     with pytest.raises(ConfigError, match="unknown key 'duct'"):
         load_rotor_file(write(tmp_path, rotor_table + "\n[duct]\nchord = 1\n", "bad.toml"))
+
+
+def test_station_rescaling_keys(tmp_path):
+    """chord_scale multiplies the chord stations, pitch_offset_deg adds to the pitch; bad
+    values name the key and the range."""
+    import tomllib
+
+    src = default_vehicle_path().read_text()
+    raw = tomllib.loads(src)
+    base = load_vehicle()
+    scale, off = raw["rotor"]["chord_scale"], raw["rotor"]["pitch_offset_deg"]
+    np.testing.assert_allclose(base.rotor.chord, np.array(raw["rotor"]["chord"]) * scale)
+    np.testing.assert_allclose(np.degrees(base.rotor.pitch),
+                               np.array(raw["rotor"]["pitch_deg"]) + off)
+    bad = src.replace(f"chord_scale = {scale}", "chord_scale = 0.0")
+    p = tmp_path / "v.toml"
+    p.write_text(bad)
+    with pytest.raises(ConfigError, match=r"chord_scale.*allowed range"):
+        load_vehicle(p)
+

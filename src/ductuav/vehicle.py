@@ -151,6 +151,12 @@ def read_rotor(sec: Section, base_dir: Path) -> Rotor:
                              f"(got {r[0]:g} .. {r[-1]:g})")
     chord = sec.array("chord", lo=0.0, hi=radius, length=r.size, lo_open=True)
     pitch = np.radians(sec.array("pitch_deg", lo=-90.0, hi=90.0, length=r.size))
+    # optional rescaling of the stations: chord * chord_scale, pitch + pitch_offset_deg
+    chord = chord * sec.float("chord_scale", 0.2, 5.0, default=1.0)
+    pitch = pitch + np.radians(sec.float("pitch_offset_deg", -30.0, 30.0, default=0.0))
+    if chord.max() > radius or np.abs(pitch).max() > 0.5 * np.pi:
+        raise sec.error("chord_scale", "scaled chord must stay below the radius and the "
+                                       "offset pitch within +/-90 deg")
     polar_ref = sec.str("polar")
     gap_full = sec.float("tip_gap_full", 0.0, 1.0, default=0.10, lo_open=True)
     sec.done()
