@@ -53,7 +53,6 @@ class CaseSettings:
     tip_loss: bool = False              # the thesis's coupled runs had none (sec. 5.1)
     geometry: str = "fuselage"          # "fuselage", "ducts" or "none"
     domain: str = "free"                # "free" (open box) or "tunnel" (Hammond test section)
-    wall: str = "noslip"                # Brinkman wall model: "noslip" or "slip" (experimental)
 
     def __post_init__(self):
         if not 0.003 <= self.h <= 0.1:
@@ -63,8 +62,6 @@ class CaseSettings:
         if self.rotor_model not in ("bet", "uniform"):
             raise ConfigError(f"CaseSettings.rotor_model = {self.rotor_model!r}: 'bet' or "
                               "'uniform'")
-        if self.wall not in ("noslip", "slip"):
-            raise ConfigError(f"CaseSettings.wall = {self.wall!r}: 'noslip' or 'slip'")
         if self.domain not in ("free", "tunnel"):
             raise ConfigError(f"CaseSettings.domain = {self.domain!r}: 'free' or 'tunnel'")
         if self.update_interval < 1 or self.window < 2 or self.max_updates < self.min_updates:
@@ -125,7 +122,7 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     grid = grid_in_tunnel(vehicle, s.h) if tunnel else grid_around(vehicle, s.h)
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
     V_inf_b = freestream_b(speed, aoa)
-    solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel), wall_model=s.wall)
+    solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel))
     if warm_state is not None:
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)

@@ -36,7 +36,6 @@ from . import kernels
 from .boundary import OpenBoundary
 from .grid import NG, Grid
 from .poisson import PoissonFFT
-from .slip import SlipPenalization
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,14 +71,11 @@ class FlowSolver:
     dt_max : largest time step [s] (default cfl h / 0.5 m/s)
     walls : per axis, slip walls on both faces instead of open ones (a tunnel: (False, True,
         True)); see :mod:`boundary`
-    wall_model : "noslip" (default: u* <- (1 - chi) u*) or "slip" (experimental: only the
-        surface-normal velocity is penalized on the surface layer, :mod:`slip`)
     """
 
     def __init__(self, grid: Grid, geometry, V_inf_b, rho: float = 1.225, nu: float = 1.5e-5,
                  cs: float = 0.17, cfl: float = 0.4, threads: int = 1, u_limit: float = 300.0,
-                 dt_max: float | None = None, walls=(False, False, False),
-                 wall_model: str = "noslip"):
+                 dt_max: float | None = None, walls=(False, False, False)):
         if not isinstance(grid, Grid):
             raise ConfigError("FlowSolver: grid must be a ductuav.flow.Grid")
         V = np.asarray(V_inf_b, dtype=float)
@@ -123,14 +119,6 @@ class FlowSolver:
             self.chi = tuple(np.ascontiguousarray(a) for a in geometry.fractions(grid))
             self.labels = tuple(np.ascontiguousarray(a) for a in geometry.labels(grid))
         self._nparts = len(self.part_names)
-        if wall_model not in ("noslip", "slip"):
-            raise ConfigError(f"FlowSolver: wall_model = {wall_model!r}; 'noslip' or 'slip'")
-        self.wall_model = wall_model
-        self._slip = None
-        self._chi_pred = self.chi
-        if wall_model == "slip" and geometry is not None:
-            self._slip = SlipPenalization(grid, geometry, self.chi, self.labels)
-            self._chi_pred = tuple(np.zeros_like(a) for a in self.chi)
         self._loads = [np.zeros((grid.face_shape(c)[0], self._nparts, 6)) for c in range(3)]
 
         # forces on the fluid
@@ -225,15 +213,12 @@ class FlowSolver:
         for L in self._loads:
             L[:] = 0.0
         args = (self.u, self.v, self.w, self.p, self.nu)
-        kernels.predict_u(*args, self.f[0], self._chi_pred[0], self.labels[0], dt, g.h, self.rho,
+        kernels.predict_u(*args, self.f[0], self.chi[0], self.labels[0], dt, g.h, self.rho,
                           self._lo, NG, self._u2, self._loads[0])
-        kernels.predict_v(*args, self.f[1], self._chi_pred[1], self.labels[1], dt, g.h, self.rho,
+        kernels.predict_v(*args, self.f[1], self.chi[1], self.labels[1], dt, g.h, self.rho,
                           self._lo, NG, self._v2, self._loads[1])
-        kernels.predict_w(*args, self.f[2], self._chi_pred[2], self.labels[2], dt, g.h, self.rho,
+        kernels.predict_w(*args, self.f[2], self.chi[2], self.labels[2], dt, g.h, self.rho,
                           self._lo, NG, self._w2, self._loads[2])
-        if self._slip is not None:
-            self._loads[0][0] += self._slip.apply((self._u2, self._v2, self._w2), self.rho,
-                                                  self._nparts)
         self.bc.fix_normal(self._u2, self._v2, self._w2)
         kernels.divergence(self._u2, self._v2, self._w2, g.h, NG, self._div)
         self._div *= self.rho / dt
