@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 
-def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 100,
+def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 40,
              flow: bool = True, table_path=None) -> dict:
     from .dynamics.scenario import write_sweep
     from .dynamics.trim import trim_sweep
@@ -71,7 +71,7 @@ def add_demo_parser(sub) -> None:
                                      "report)")
     sp.add_argument("--out", default="ductuav_demo")
     sp.add_argument("--speed", type=float, default=10.0, help="cruise speed [m/s]")
-    sp.add_argument("--intervals", type=int, default=100)
+    sp.add_argument("--intervals", type=int, default=40)
     sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
     sp.add_argument("--table", help="aero table (default: the shipped one)")
     sp.set_defaults(func=cmd_demo)
