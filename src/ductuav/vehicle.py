@@ -154,9 +154,10 @@ def read_rotor(sec: Section, base_dir: Path) -> Rotor:
     # optional rescaling of the stations: chord * chord_scale, pitch + pitch_offset_deg
     chord = chord * sec.float("chord_scale", 0.2, 5.0, default=1.0)
     pitch = pitch + np.radians(sec.float("pitch_offset_deg", -30.0, 30.0, default=0.0))
-    if chord.max() > radius or np.abs(pitch).max() > 0.5 * np.pi:
-        raise sec.error("chord_scale", "scaled chord must stay below the radius and the "
-                                       "offset pitch within +/-90 deg")
+    if chord.max() > radius:
+        raise sec.error("chord_scale", "the scaled chord must stay below the radius")
+    if np.abs(pitch).max() > 0.5 * np.pi:
+        raise sec.error("pitch_offset_deg", "the offset pitch must stay within +/-90 deg")
     polar_ref = sec.str("polar")
     gap_full = sec.float("tip_gap_full", 0.0, 1.0, default=0.10, lo_open=True)
     sec.done()

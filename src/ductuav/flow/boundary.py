@@ -195,14 +195,10 @@ class OpenBoundary:
         half_rho = 0.5 * self.rho
         for a in range(3):
             na = self.grid.shape[a]
-            if self.walls[a]:
-                p[_sl(a, g - 1)] = p[_sl(a, g)]
-                p[_sl(a, g + na)] = p[_sl(a, g + na - 1)]
-                continue
             for side in (0, 1):
-                if self.kind[a][side] == "inlet":
-                    i_in = g if side == 0 else g + na - 1
-                    p[_sl(a, i_in - 1 if side == 0 else i_in + 1)] = p[_sl(a, i_in)]
+                if self.kind[a][side] != "open":   # wall or velocity inlet: d p / dn = 0
+                    i_in, i_gh = (g, g - 1) if side == 0 else (g + na - 1, g + na)
+                    p[_sl(a, i_gh)] = p[_sl(a, i_in)]
                     continue
                 ub = self.face_velocity(a, side, u, v, w)
                 sgn = -1.0 if side == 0 else 1.0

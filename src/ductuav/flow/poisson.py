@@ -35,18 +35,11 @@ _TRANSFORMS = {("dirichlet", "dirichlet"): (sfft.dst, sfft.idst, 2),
 
 def _faces(bc) -> tuple:
     """Per axis (low, high) face types from one type or a pair per axis."""
-    bc = tuple(bc)
-    out = []
-    for b in bc:
-        pair = (b, b) if isinstance(b, str) else tuple(b)
-        if len(pair) != 2 or any(x not in _TYPES for x in pair):
-            out = None
-            break
-        out.append(pair)
-    if out is None or len(out) != 3:
+    out = tuple((b, b) if isinstance(b, str) else tuple(b) for b in bc)
+    if len(out) != 3 or any(pair not in _TRANSFORMS for pair in out):
         raise ConfigError(f"PoissonFFT: bc = {bc!r}; per axis one of {_TYPES} or a "
                           "(low, high) pair of them")
-    return tuple(out)
+    return out
 
 
 class PoissonFFT:

@@ -128,7 +128,6 @@ class FlowSolver:
         self._M_applied = np.zeros(3)
 
         self.bc = OpenBoundary(grid, V, self.rho, walls)
-        self.walls = self.bc.walls
         self._gs = self.bc.ghost_sign
         self.poisson = PoissonFFT(grid.shape, grid.h, bc=self.bc.poisson_bc, workers=threads)
         self._lo = np.asarray(grid.lo, dtype=float)
