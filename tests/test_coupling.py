@@ -5,6 +5,8 @@ the BET update interval, symmetry, bookkeeping); the validation against the thes
 runs on finer grids in scripts/validate_coupled.py.
 """
 
+import os
+
 import numpy as np
 import pytest
 
@@ -94,3 +96,16 @@ def test_bad_settings():
         CaseSettings(relaxation=0.0)
     with pytest.raises(ConfigError, match="grid"):
         CaseSettings.for_grid("huge")
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
+def test_result_independent_of_threads(vehicle):
+    """Two flow-solver threads give the same bits as one (rows and FFT lines are split, never
+    a sum), so a table built one thread per worker matches a 2-thread `ductuav solve`."""
+    s = CaseSettings(h=H, max_updates=4, min_updates=4, window=2)
+    r1, st1 = solve_case(vehicle, 6000, 6000, 10.7, 0.0, s, threads=1)
+    r2, st2 = solve_case(vehicle, 6000, 6000, 10.7, 0.0, s, threads=2)
+    assert np.array_equal(st1["u"], st2["u"]) and np.array_equal(st1["p"], st2["p"])
+    assert r1.lift == r2.lift and np.array_equal(r1.thrust, r2.thrust)
+    with pytest.raises(ConfigError, match="threads"):
+        solve_case(vehicle, 6000, 6000, 10.7, 0.0, s, threads=0)

@@ -230,3 +230,17 @@ def test_bad_input():
     s.set_force(*f)
     with pytest.raises(ConvergenceError, match="diverged"):
         s.advance(200, dt=0.05)
+
+
+def test_applied_force_and_moment():
+    """The source totals: sum(f dV) and sum(r x f dV) about the origin equal the disk's thrust
+    and the thrust times its lever arm (disk at x = 0.1 m, force on the fluid +z)."""
+    T, x0 = 3.0, 0.1
+    g = Grid(0.02, [-0.3, -0.3, -0.2], (30, 30, 20))
+    tr = DiskTransfer(g, [[x0, 0.0, 0.0]], np.eye(3)[None], [1], np.linspace(0.0, R, 9), 32)
+    F = np.zeros((1, 8, 32, 3))
+    F[..., 2] = T * tr.area / tr.area.sum()
+    s = FlowSolver(g, None, np.zeros(3))
+    s.set_force(*tr.spread(F))
+    assert np.allclose(s.applied_force, [0.0, 0.0, T], atol=1e-9 * T)
+    assert np.allclose(s.applied_moment, [0.0, -x0 * T, 0.0], atol=1e-3 * T * x0)

@@ -8,11 +8,12 @@ Units at this edge: RPM, degrees and m/s, named in the options.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 import numpy as np
 
-from .cliutil import dumps_json, finite_float, float_range, run_command
+from .cliutil import dumps_json, finite_float, float_range, int_in, run_command
 
 
 def _rotor_of(args):
@@ -75,7 +76,7 @@ def cmd_solve(args) -> int:
               + " ".join(f"{x:8.2e}" for x in res), end="", file=sys.stderr, flush=True)
 
     res, _ = solve_case(v, args.rpm, rpm_aft, args.speed, np.radians(args.aoa), settings,
-                        progress=progress)
+                        progress=progress, threads=args.threads)
     print(file=sys.stderr)
     out = res.summary()
     if args.json:
@@ -132,6 +133,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--tunnel", action="store_true",
                     help="slip walls of the Hammond test section (60.9 x 91.4 cm) instead of "
                          "free air; speed > 0, AoA 0")
+    ncpu = os.cpu_count() or 1
+    sp.add_argument("--threads", type=int_in(1, ncpu), default=min(2, ncpu),
+                    help=f"flow-solver threads, 1-{ncpu} (default %(default)s); the result "
+                         "does not depend on it")
     sp.add_argument("--vehicle")
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_solve)

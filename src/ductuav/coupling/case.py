@@ -97,11 +97,13 @@ def _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle):
 
 def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: float,
                settings: CaseSettings | None = None, warm_state: dict | None = None,
-               progress=None) -> tuple[CaseResult, dict]:
+               progress=None, threads: int = 1) -> tuple[CaseResult, dict]:
     """Run one coupled case; returns the result and the flow state (for warm starts).
 
     rpm_front/rpm_aft [RPM] are for ``vehicle.fans[0]`` and ``vehicle.fans[-1]``; speed [m/s];
     aoa [rad] nose-up positive. ``progress(update, residual)`` is called after every update.
+    ``threads``: flow-solver threads (a run setting, not a case setting: the result does not
+    depend on it; table builds run one thread per worker process).
     """
     s = settings or CaseSettings()
     _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle)
@@ -122,7 +124,7 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     grid = grid_in_tunnel(vehicle, s.h) if tunnel else grid_around(vehicle, s.h)
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
     V_inf_b = freestream_b(speed, aoa)
-    solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel))
+    solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel), threads=threads)
     if warm_state is not None:
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)

@@ -26,6 +26,7 @@ friction together), with its moment about the origin (the vehicle reference poin
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numba
@@ -67,7 +68,8 @@ class FlowSolver:
     V_inf_b : (3,) air velocity relative to the body [m/s, body axes]
     rho : density [kg/m^3];  nu : molecular kinematic viscosity [m^2/s]
     cs : Smagorinsky constant;  cfl : Courant number (0 < cfl <= 0.5)
-    threads : numba threads (at most 2 here);  u_limit : speed [m/s] taken as divergence
+    threads : numba and FFT threads (1 .. the machine's cores; results do not depend on it);
+        u_limit : speed [m/s] taken as divergence
     dt_max : largest time step [s] (default cfl h / 0.5 m/s)
     walls : per axis, slip walls on both faces instead of open ones (a tunnel: (False, True,
         True)); see :mod:`boundary`
@@ -86,8 +88,10 @@ class FlowSolver:
                                   ("u_limit", u_limit, 0.0, 1e6)):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and lo < val <= hi):
                 raise ConfigError(f"FlowSolver: {name} = {val!r} must be in ({lo:g}, {hi:g}]")
-        if not isinstance(threads, int) or not 1 <= threads <= 2:
-            raise ConfigError(f"FlowSolver: threads = {threads!r} must be 1 or 2")
+        ncpu = os.cpu_count() or 1
+        if not isinstance(threads, int) or not 1 <= threads <= ncpu:
+            raise ConfigError(f"FlowSolver: threads = {threads!r} must be an integer in "
+                              f"[1, {ncpu}] (this machine's cores)")
         self.grid = grid
         self.geometry = geometry
         self.V_inf_b = V.copy()
@@ -156,11 +160,12 @@ class FlowSolver:
         dV = self.grid.dV
         self._F_applied = np.array([a.sum() * dV for a in self.f])
         M = np.zeros(3)
-        for c in range(3):
-            pts = self.grid.points(c)
+        for c in range(3):   # r x F over the loaded faces only (the rotor sweep volumes)
+            idx = np.nonzero(self.f[c])
+            pts = np.stack([xa[i] for xa, i in zip(self.grid.coords(c), idx, strict=True)], -1)
             F = np.zeros(pts.shape)
-            F[..., c] = self.f[c] * dV
-            M += np.cross(pts, F).reshape(-1, 3).sum(axis=0)
+            F[:, c] = self.f[c][idx] * dV
+            M += np.cross(pts, F).sum(axis=0)
         self._M_applied = M
 
     @property
