@@ -21,8 +21,11 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ductuav.airfoil import load_polar
 from ductuav.coupling.case import CaseSettings, solve_case
+from ductuav.rotor.disk import disk_grid
 from ductuav.vehicle import load_vehicle
 
 EXP_HOVER = {6000: 13.75, 10000: 35.6}          # Fig. 3-4 / sec. 5.3.2 [N]
@@ -30,9 +33,24 @@ THESIS_COUPLED = {0.0: 13.17}                   # coupled BET-CFD hover lift at 
 SPEEDS = (6.1, 10.7, 18.3)
 
 
+def blade_flow(res, vehicle) -> list[dict]:
+    """Per fan: the largest blade AoA on the advancing half (psi 0-180 deg, psi from the rear
+    in the sense of rotation), the smallest on the retreating half inside r < R/2, and the
+    share of disk points with reversed (upward) axial inflow."""
+    r = vehicle.rotor
+    nr, npsi = res.blade_alpha.shape[-2:]
+    g = disk_grid(r.hub_radius, r.radius, nr, npsi)
+    adv, inner = g.psi < np.pi, g.r < 0.5 * r.radius
+    a = np.degrees(res.blade_alpha)
+    return [{"alpha_adv_max_deg": float(a[f][:, adv].max()),
+             "alpha_ret_hub_min_deg": float(a[f][inner][:, ~adv].min()),
+             "reversed_share": float(np.mean(res.inflow_b[f][..., 2] < 0.0))}
+            for f in range(a.shape[0])]
+
+
 def run(vehicle, rpm, V, settings, label, warm=None):
     t0 = time.perf_counter()
-    res, state = solve_case(vehicle, rpm, rpm, V, 0.0, settings, warm_state=warm)
+    res, state = solve_case(vehicle, rpm, rpm, V, 0.0, settings, warm_state=warm, threads=2)
     print(f"  {label:28s} lift {res.lift:7.2f} N  drag {res.drag:6.2f} N  thrust "
           f"{res.thrust[0]:5.2f}/{res.thrust[1]:5.2f} N  share {res.duct_share:+.2f}  "
           f"conv {res.converged}  {time.perf_counter() - t0:5.0f} s", flush=True)
@@ -143,12 +161,32 @@ def main(argv=None):
         "curves (Fig. 3-11) are not in the surviving text, so the edgewise comparison is by "
         "trend.",
     ]
+    fans = [f.name for f in v.fans]
+    lines += [
+        "",
+        "## Blade flow, 6000 RPM (thesis ch. 5.3)",
+        "",
+        "Thesis: the blade AoA is highest on the advancing side, up to ~30 deg at 6.1 and 10.7 "
+        "m/s and ~45 deg at 18.3 m/s, and lowest, to about -15 deg, on the retreating side "
+        "near the hub; reversed outflow at the front of the front duct. Ours: advancing half "
+        "psi 0-180 deg, retreating half inside r < R/2, reversed = upward axial inflow on the "
+        "BET sampling disk.",
+        "",
+        "| V [m/s] | fan | max AoA advancing [deg] | min AoA retreating, r < R/2 [deg] | "
+        "reversed inflow |",
+        "|---|---|---|---|---|",
+    ]
+    for V in SPEEDS:
+        for name, b in zip(fans, blade_flow(rows[("bet", 6000, V)], v), strict=True):
+            lines.append(f"| {V} | {name} | {b['alpha_adv_max_deg']:.1f} | "
+                         f"{b['alpha_ret_hub_min_deg']:.1f} | {b['reversed_share']:.0%} |")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".tmp")
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(out)
-    summary = {"|".join(map(str, k)): r.summary() for k, r in rows.items()}
+    summary = {"|".join(map(str, k)): r.summary() | {"blade_flow": blade_flow(r, v)}
+               for k, r in rows.items()}
     jtmp = out.with_suffix(".json.tmp")
     jtmp.write_text(json.dumps(summary, indent=1, default=float))
     jtmp.replace(out.with_suffix(".json"))
