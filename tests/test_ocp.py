@@ -222,3 +222,29 @@ def test_compiled_node_equals_sx_node(model):
         vals.append([np.asarray(v) for v in J(x0, u0)])
     for a, b in zip(*vals, strict=True):
         np.testing.assert_allclose(b, a, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(a).max()))
+
+
+def test_lateral_rates_stay_in_their_band(model):
+    """The vanes keep the roll and yaw rates picked up (running Radau quadrature of dp/dt,
+    dr/dt) within +/- LATERAL_RATE_BAND at every node, and the band binds somewhere (else
+    the constraint would not be doing anything on this problem)."""
+    from ductuav.ocp.transition import LATERAL_RATE_BAND
+    ocp = TransitionOCP(model, load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST))
+    res = ocp.solve()
+    rates = np.asarray(ocp.opti.value(ocp.lateral_rates))
+    assert res.converged and rates.shape == (2, N_TEST - 1)
+    assert np.abs(rates).max() <= LATERAL_RATE_BAND * (1 + 1e-6)
+    assert np.abs(rates).max() >= 0.5 * LATERAL_RATE_BAND
+
+
+def test_shipped_table_fine_mesh_transition():
+    """Regression (session 4 -> 5): on the shipped table the scenario's N = 100 solve, warm
+    from N = 15, converges without the trim-sweep fallback, and its schedule re-simulates on
+    the 6-DOF model within the scenario's tolerances, open and closed loop."""
+    from ductuav.dynamics.vehicle_model import load_flight_model
+    prob = load_problem(SCENARIOS / "transition.toml")
+    assert prob.intervals == 100 and prob.coarse_intervals == 15
+    res = solve_transition(load_flight_model(prob.table), prob, same_time=False)
+    assert res.converged and res.coarse["warm_fine_solve"] == "converged"
+    assert res.within_tolerance and res.within_tolerance_closed
+    assert 500.0 < res.energy_J < 1500.0

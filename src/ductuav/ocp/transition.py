@@ -11,9 +11,15 @@ and d x_lon / dt = (xdot_15[0], xdot_15[2], q, xdot_15[7], xdot_15[9], xdot_15[1
 xdot_15[13:15]) with xdot_15 = ``FlightModel.f(x_15, u, 0)`` (exact for phi = psi = 0: d
 theta/dt = q). Controls (5) are the model's: omega_cmd_front, omega_cmd_aft, vane_common,
 vane_diff, tilt (tilt fixed or free). The lateral-directional channels are held balanced by the
-vanes: the Radau quadrature of dp/dt and dr/dt over each interval is zero (pointwise at the
-final node); the counter-rotating torques differ at unequal RPM and the rotor momentum couples q
-into roll. dv/dt is left free (a small side force, seen in the re-simulation).
+vanes: the roll and yaw rates picked up, p_k = sum_{j<=k} dt Q_j(dp/dt) with Q_j the Radau
+quadrature over interval j (r_k the same), stay within +/- LATERAL_RATE_BAND = 0.02 rad/s, and
+dp/dt = dr/dt = 0 at the final node; the counter-rotating torques differ at unequal RPM and the
+rotor momentum couples q into roll. (The first form, each interval's quadrature exactly zero,
+made the constraints degenerate on fine meshes, where the vanes must cancel the torque step
+of a motor transient inside one short interval: the N = 100 hover -> 10 m/s solve ran out of
+iterations at 930 J with multipliers ~1e8 and fell back to a 1880 J optimum; with the band it
+converges to 901 J in 73 iterations.) dv/dt is left free (a small side force, seen in the
+re-simulation).
 
 *Transcription.* N uniform intervals of dt = T / N, T free (a decision variable); controls
 piecewise constant; Radau IIA collocation (``radau2``: 2 stages, order 3, default; ``radau3``:
@@ -308,6 +314,8 @@ class TransitionResult:
 
 #: initial barrier parameter of the warm-started fine solve of a mesh continuation
 WARM_MU_INIT = 1e-4
+#: [rad/s] band of the roll and yaw rates the vanes may let the OCP pick up (module docstring)
+LATERAL_RATE_BAND = 0.02
 
 
 # --- the OCP --------------------------------------------------------------------------------------
@@ -408,12 +416,16 @@ class TransitionOCP:
         self.x0 = x0
         opti.subject_to(Xs[:, 0] == (x0 - xo) / xs)
 
-        # lateral-directional balance by the vanes: the quadrature of dp/dt, dr/dt over each
-        # interval is zero (no net roll/yaw rate picked up); pointwise at the final node
+        # lateral-directional balance by the vanes: the roll and yaw rates picked up, the
+        # running quadrature of dp/dt and dr/dt, stay within +/- LATERAL_RATE_BAND; pointwise
+        # balance at the final node
         lat = [LAT[1:3, j * N:(j + 1) * N] for j in range(ns)]
         lat_q = sum(float(B[j]) * lat[j] for j in range(ns))
+        self.lateral_rates = None
         if N > 1:
-            opti.subject_to(ca.vec(lat_q[:, :N - 1]) == 0)
+            picked = dt * ca.mtimes(lat_q[:, :N - 1], ca.DM(np.triu(np.ones((N - 1, N - 1)))))
+            opti.subject_to(opti.bounded(-LATERAL_RATE_BAND, ca.vec(picked), LATERAL_RATE_BAND))
+            self.lateral_rates = picked     # (2, N - 1): roll, yaw rate after each interval
         opti.subject_to(lat[-1][:, N - 1] == 0)
         # motor rate at each interval start, power at every collocation point
         rs = self.rate_scale
