@@ -4,6 +4,7 @@ about a minute on one core (numba compile on the first run adds ~30 s, cached af
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from pathlib import Path
@@ -206,6 +207,28 @@ def test_geometry_fractions_and_parts():
     ring = Geometry.from_vehicle(veh, kind="ducts")
     assert ring.sdf(np.array([0.22 + 0.1214 + 0.012, 0.0, 0.015])) < 0
     assert ring.sdf(np.array(between)) > 0
+
+
+def test_thin_body_leaves_the_duct_rings_protruding():
+    """body.height < duct.chord: the fuselage joined with the duct rings, which stick out
+    below it (solid wall, air around and inside them); the box grows to hold them."""
+    veh = d1a()
+    d, b = veh.duct, veh.body
+    fans = [(f.name, np.asarray(f.position, float)) for f in veh.fans]
+    geo = Geometry("fuselage", fans, d.inner_radius, d.thickness, d.chord, d.lip_radius,
+                   d.rotor_depth, b.length, b.width, 0.05, b.corner_radius, 0.02)
+    z_top = -d.rotor_depth
+    z_mid_ring = z_top + 0.075                       # below the 5 cm body, above the exit
+    wall_x = 0.22 + d.inner_radius + 0.5 * d.thickness
+    assert geo.sdf(np.array([wall_x, 0.0, z_mid_ring])) < -0.005            # ring wall
+    assert geo.sdf(np.array([0.0, 0.0, z_mid_ring])) > 0.02                 # between rings
+    assert geo.sdf(np.array([0.22, 0.0, z_mid_ring])) > 0.05                # inside the bore
+    assert geo.sdf(np.array([0.0, 0.0, z_top + 0.025])) < 0                 # the body
+    names = geo.part_names
+    assert names[geo.part_index(np.array([wall_x, 0.0, z_mid_ring]))] == "front_duct"
+    thin = dataclasses.replace(veh, body=dataclasses.replace(b, height=0.05))
+    geo.check_inside(grid_around(thin, 0.02, 0.2, 0.2, 0.2, 0.2, 0.2))
+    assert grid_around(thin, 0.02).hi[2] == pytest.approx(grid_around(veh, 0.02).hi[2], abs=0.02)
 
 
 # ------------------------------------------------------------------------------ bad input

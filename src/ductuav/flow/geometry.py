@@ -14,7 +14,9 @@ inlet plane):
 * ``"fuselage"`` (the D1A): a plan-form rounded rectangle (length x width, corner radius) of
   height ``body.height`` from z_top down, outer top/bottom edges rounded with
   ``body.edge_radius``, minus one cylindrical bore of radius ``duct.inner_radius`` per fan,
-  its inlet lip and exit edge rounded with ``duct.lip_radius``.
+  its inlet lip and exit edge rounded with ``duct.lip_radius``. A body thinner than the duct
+  chord (``body.height < duct.chord``) is joined (SDF minimum) with the duct rings of the
+  ``"ducts"`` shape, which then protrude below it.
 * ``"ducts"``: isolated duct rings (wall thickness ``duct.thickness``, chord ``duct.chord``)
   with rounded lips, no fuselage.
 
@@ -111,10 +113,14 @@ class Geometry:
             d_slab = np.abs(z - zc) - 0.5 * self.height
             d_body = round_intersect(d_plan, d_slab, self.re)
             d_notbore = self.Ri - rho  # complement of the union of (disjoint) bores
-            return round_intersect(d_body, d_notbore, self.r_lip)
-        # isolated duct rings
+            d_fus = round_intersect(d_body, d_notbore, self.r_lip)
+            return d_fus if self.height >= self.chord else np.minimum(d_fus, self._rings(rho, z))
+        return self._rings(rho, z)
+
+    def _rings(self, rho, z):
+        """SDF of the duct rings (chord from z_top down, lips rounded)."""
         d_ring = np.abs(rho - (self.Ri + 0.5 * self.t)) - 0.5 * self.t
-        d_slab = np.abs(z - zc) - 0.5 * self.chord
+        d_slab = np.abs(z - 0.5 * (self.z_top + (self.z_top + self.chord))) - 0.5 * self.chord
         return round_intersect(d_ring, d_slab, self.r_lip)
 
     def part_index(self, points) -> np.ndarray:
@@ -141,7 +147,8 @@ class Geometry:
         """ConfigError unless the solid (and one cell of air around it) fits inside the box."""
         if self.kind == "fuselage":
             lo = np.array([-0.5 * self.length, -0.5 * self.width, self.z_top])
-            hi = np.array([0.5 * self.length, 0.5 * self.width, self.z_bot])
+            hi = np.array([0.5 * self.length, 0.5 * self.width,
+                           max(self.z_bot, self.z_top + self.chord)])
         else:
             R = self.Ri + self.t
             lo = np.array([self.fan_xy[:, 0].min() - R, self.fan_xy[:, 1].min() - R, self.z_top])

@@ -204,7 +204,7 @@ def vehicle_extent(vehicle) -> tuple[np.ndarray, np.ndarray]:
     z_fan = float(np.mean([f.position[2] for f in vehicle.fans]))
     z_top = z_fan - d.rotor_depth
     lo = np.array([-0.5 * b.length, -0.5 * b.width, z_top])
-    hi = np.array([0.5 * b.length, 0.5 * b.width, z_top + b.height])
+    hi = np.array([0.5 * b.length, 0.5 * b.width, z_top + max(b.height, d.chord)])
     R = vehicle.rotor.radius
     for f in vehicle.fans:
         p = np.asarray(f.position, float)
