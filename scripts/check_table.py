@@ -48,7 +48,7 @@ def main(argv=None):
         rpm = rng.uniform(5000, 8500)
         om = rpm * np.pi / 30
         V = mu * om * R
-        direct, _ = solve_case(v, rpm, k * rpm, V, aoa, settings)
+        direct, _ = solve_case(v, rpm, k * rpm, V, aoa, settings, threads=2)
         u, w = V * np.cos(aoa), V * np.sin(aoa)
         L = tab.loads(u, w, om, k * om)
         F = np.array([L["Fx"], L["Fy"], L["Fz"]], dtype=float)

@@ -53,7 +53,8 @@ def main(argv=None):
     veh = load_vehicle()
     dom = "tunnel" if args.tunnel else "free"
     res, state = solve_case(veh, args.rpm, args.rpm, args.speed, 0.0,
-                            CaseSettings(h=args.h, max_updates=args.max_updates, domain=dom))
+                            CaseSettings(h=args.h, max_updates=args.max_updates, domain=dom),
+                            threads=2)
     grid = grid_in_tunnel(veh, args.h) if args.tunnel else grid_around(veh, args.h)
     p = state["p"][NG:-NG, NG:-NG, NG:-NG]
     print(f"{dom} {args.rpm:.0f} RPM {args.speed} m/s h {args.h * 1e3:.0f} mm: lift "
