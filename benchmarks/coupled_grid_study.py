@@ -25,7 +25,7 @@ import numpy as np
 
 from ductuav.coupling.case import GRIDS, CaseSettings, solve_case
 from ductuav.flow import grid_around
-from ductuav.flow.grid import NG
+from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.rotor.disk import disk_grid
 from ductuav.vehicle import load_vehicle
 
@@ -43,7 +43,7 @@ def mass_flux(state, vehicle, h, rho=1.225) -> float:
     inner radius, times h^2, summed over the fans (the flow field's mass flow)."""
     grid = grid_around(vehicle, h)
     x, y, z = grid.coords(2)
-    w = state["w"][NG:-NG, NG:-NG, NG:-NG]
+    w = grid.interior(state["w"])
     total = 0.0
     for f in vehicle.fans:
         k = int(np.argmin(np.abs(z - f.position[2])))
@@ -64,7 +64,7 @@ def main(argv=None):
     ap.add_argument("--rpm", type=float, default=6000.0)
     ap.add_argument("--speed", type=float, default=10.7)
     ap.add_argument("--single", action="store_true", help="one ducted fan, no center-body")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=DEFAULT_THREADS)
     args = ap.parse_args(argv)
     v = load_vehicle()
     kw = {"max_updates": 150}

@@ -20,6 +20,7 @@ import numpy as np
 
 from ductuav.coupling.result import lift_drag
 from ductuav.flow import FlowSolver, Geometry, freestream_b, grid_around
+from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.vehicle import load_vehicle
 
 
@@ -28,7 +29,7 @@ def main(argv=None):
     ap.add_argument("--h", type=float, default=0.022)
     ap.add_argument("--speed", type=float, default=18.3)
     ap.add_argument("--aoa", type=float, nargs="+", default=[0.0, 5.0, 10.0])
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=DEFAULT_THREADS)
     args = ap.parse_args(argv)
     veh = load_vehicle()
     g = grid_around(veh, args.h)

@@ -19,6 +19,7 @@ import numpy as np
 
 from ductuav.coupling.case import CaseSettings, solve_case
 from ductuav.coupling.result import lift_drag
+from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.tables import load_table
 from ductuav.vehicle import load_vehicle
 
@@ -48,7 +49,7 @@ def main(argv=None):
         rpm = rng.uniform(5000, 8500)
         om = rpm * np.pi / 30
         V = mu * om * R
-        direct, _ = solve_case(v, rpm, k * rpm, V, aoa, settings, threads=2)
+        direct, _ = solve_case(v, rpm, k * rpm, V, aoa, settings, threads=DEFAULT_THREADS)
         u, w = V * np.cos(aoa), V * np.sin(aoa)
         L = tab.loads(u, w, om, k * om)
         F = np.array([L["Fx"], L["Fy"], L["Fz"]], dtype=float)

@@ -22,7 +22,7 @@ import numpy as np
 
 import ductuav.coupling.case as case
 from ductuav.errors import ConfigError
-from ductuav.flow.solver import FlowSolver
+from ductuav.flow.solver import DEFAULT_THREADS, FlowSolver
 from ductuav.vehicle import load_vehicle
 
 
@@ -62,7 +62,7 @@ def main(argv=None):
                 dom = "tunnel" if (args.tunnel and V > 0) else "free"
                 s = case.CaseSettings(h=args.h, max_updates=args.max_updates, domain=dom)
                 t0 = time.perf_counter()
-                r, _ = case.solve_case(veh, args.rpm, args.rpm, V, 0.0, s, threads=2)
+                r, _ = case.solve_case(veh, args.rpm, args.rpm, V, 0.0, s, threads=DEFAULT_THREADS)
                 rows.append((spec, V, dom, r))
                 print(f"{spec:28s} {V:5.1f} m/s {dom:6s} lift {r.lift:6.2f} N drag "
                       f"{r.drag:6.2f} N thrust {r.thrust.sum():6.2f} N share "

@@ -21,6 +21,7 @@ import numpy as np
 from ductuav.coupling.case import CaseSettings, solve_case
 from ductuav.flow import Geometry, grid_around
 from ductuav.flow.grid import NG, grid_in_tunnel
+from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.vehicle import load_vehicle
 
 
@@ -54,7 +55,7 @@ def main(argv=None):
     dom = "tunnel" if args.tunnel else "free"
     res, state = solve_case(veh, args.rpm, args.rpm, args.speed, 0.0,
                             CaseSettings(h=args.h, max_updates=args.max_updates, domain=dom),
-                            threads=2)
+                            threads=DEFAULT_THREADS)
     grid = grid_in_tunnel(veh, args.h) if args.tunnel else grid_around(veh, args.h)
     p = state["p"][NG:-NG, NG:-NG, NG:-NG]
     print(f"{dom} {args.rpm:.0f} RPM {args.speed} m/s h {args.h * 1e3:.0f} mm: lift "

@@ -25,6 +25,7 @@ import numpy as np
 
 from ductuav.airfoil import load_polar
 from ductuav.coupling.case import CaseSettings, solve_case
+from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.rotor.disk import disk_grid
 from ductuav.vehicle import load_vehicle
 
@@ -50,7 +51,8 @@ def blade_flow(res, vehicle) -> list[dict]:
 
 def run(vehicle, rpm, V, settings, label, warm=None):
     t0 = time.perf_counter()
-    res, state = solve_case(vehicle, rpm, rpm, V, 0.0, settings, warm_state=warm, threads=2)
+    res, state = solve_case(vehicle, rpm, rpm, V, 0.0, settings, warm_state=warm,
+                            threads=DEFAULT_THREADS)
     print(f"  {label:28s} lift {res.lift:7.2f} N  drag {res.drag:6.2f} N  thrust "
           f"{res.thrust[0]:5.2f}/{res.thrust[1]:5.2f} N  share {res.duct_share:+.2f}  "
           f"conv {res.converged}  {time.perf_counter() - t0:5.0f} s", flush=True)

@@ -133,8 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--tunnel", action="store_true",
                     help="slip walls of the Hammond test section (60.9 x 91.4 cm) instead of "
                          "free air; speed > 0, AoA 0")
+    from .flow.solver import DEFAULT_THREADS
     ncpu = os.cpu_count() or 1
-    sp.add_argument("--threads", type=int_in(1, ncpu), default=min(2, ncpu),
+    sp.add_argument("--threads", type=int_in(1, ncpu), default=DEFAULT_THREADS,
                     help=f"flow-solver threads, 1-{ncpu} (default %(default)s); the result "
                          "does not depend on it")
     sp.add_argument("--vehicle")

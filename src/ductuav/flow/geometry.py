@@ -76,12 +76,13 @@ class Geometry:
         self.chord = float(chord)
         self.r_lip = float(lip_radius)
         self.z_top = self.fan_z - float(rotor_depth)
+        self.z_ring_bot = self.z_top + self.chord
         if kind == "fuselage":
             self.length, self.width, self.height = float(length), float(width), float(height)
             self.rc, self.re = float(corner_radius), float(edge_radius)
             self.z_bot = self.z_top + self.height
         else:
-            self.z_bot = self.z_top + self.chord
+            self.z_bot = self.z_ring_bot
         vals = [self.Ri, self.t, self.chord]
         if not np.all(np.isfinite(vals)) or min(vals) <= 0.0:
             raise ConfigError("Geometry: inner_radius, thickness and chord must be > 0")
@@ -120,7 +121,7 @@ class Geometry:
     def _rings(self, rho, z):
         """SDF of the duct rings (chord from z_top down, lips rounded)."""
         d_ring = np.abs(rho - (self.Ri + 0.5 * self.t)) - 0.5 * self.t
-        d_slab = np.abs(z - 0.5 * (self.z_top + (self.z_top + self.chord))) - 0.5 * self.chord
+        d_slab = np.abs(z - 0.5 * (self.z_top + self.z_ring_bot)) - 0.5 * self.chord
         return round_intersect(d_ring, d_slab, self.r_lip)
 
     def part_index(self, points) -> np.ndarray:
@@ -147,8 +148,7 @@ class Geometry:
         """ConfigError unless the solid (and one cell of air around it) fits inside the box."""
         if self.kind == "fuselage":
             lo = np.array([-0.5 * self.length, -0.5 * self.width, self.z_top])
-            hi = np.array([0.5 * self.length, 0.5 * self.width,
-                           max(self.z_bot, self.z_top + self.chord)])
+            hi = np.array([0.5 * self.length, 0.5 * self.width, max(self.z_bot, self.z_ring_bot)])
         else:
             R = self.Ri + self.t
             lo = np.array([self.fan_xy[:, 0].min() - R, self.fan_xy[:, 1].min() - R, self.z_top])

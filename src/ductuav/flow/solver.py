@@ -38,6 +38,9 @@ from .boundary import OpenBoundary
 from .grid import NG, Grid
 from .poisson import PoissonFFT
 
+#: flow-solver threads for a single case: two, or the machine's cores when fewer
+DEFAULT_THREADS = min(2, os.cpu_count() or 1)
+
 
 @dataclass(frozen=True, eq=False)
 class PartLoad:

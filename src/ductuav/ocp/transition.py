@@ -423,7 +423,7 @@ class TransitionOCP:
         lat_q = sum(float(B[j]) * lat[j] for j in range(ns))
         self.lateral_rates = None
         if N > 1:
-            picked = dt * ca.mtimes(lat_q[:, :N - 1], ca.DM(np.triu(np.ones((N - 1, N - 1)))))
+            picked = dt * ca.cumsum(lat_q[:, :N - 1], 1)
             opti.subject_to(opti.bounded(-LATERAL_RATE_BAND, ca.vec(picked), LATERAL_RATE_BAND))
             self.lateral_rates = picked     # (2, N - 1): roll, yaw rate after each interval
         opti.subject_to(lat[-1][:, N - 1] == 0)
