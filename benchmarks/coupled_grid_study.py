@@ -17,14 +17,13 @@ crossflow and the reversed flow behind the front lip are mixed in).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import resource
 import time
 
 import numpy as np
 
-from ductuav.coupling.case import GRIDS, CaseSettings, solve_case
-from ductuav.flow import grid_around
+from ductuav.coupling.case import GRIDS, CaseSettings, case_grid, solve_case
+from ductuav.coupling.duct_flow import duct_flow, single_fan
 from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.rotor.disk import disk_grid
 from ductuav.vehicle import load_vehicle
@@ -36,26 +35,6 @@ def mass_flow(res, vehicle, rho=1.225) -> float:
     nr, npsi = res.inflow_speed.shape[-2:]
     area = disk_grid(r.hub_radius, r.radius, nr, npsi).area()
     return float(rho * np.sum(res.inflow_b[..., 2] * area))
-
-
-def mass_flux(state, vehicle, h, rho=1.225) -> float:
-    """rho * sum of the w-face velocities (+ down) on the rotor plane over r <= the duct's
-    inner radius, times h^2, summed over the fans (the flow field's mass flow)."""
-    grid = grid_around(vehicle, h)
-    x, y, z = grid.coords(2)
-    w = grid.interior(state["w"])
-    total = 0.0
-    for f in vehicle.fans:
-        k = int(np.argmin(np.abs(z - f.position[2])))
-        X, Y = np.meshgrid(x - f.position[0], y - f.position[1], indexing="ij")
-        total += float(w[:, :, k][X ** 2 + Y ** 2 <= vehicle.duct.inner_radius ** 2].sum())
-    return rho * total * h * h
-
-
-def single_fan(vehicle):
-    """The vehicle with its front fan alone, moved to the reference point."""
-    f = dataclasses.replace(vehicle.fans[0], position=np.zeros(3))
-    return dataclasses.replace(vehicle, fans=(f,))
 
 
 def main(argv=None):
@@ -84,7 +63,8 @@ def main(argv=None):
         warm, _ = solve_case(v, args.rpm, args.rpm, args.speed, 0.0, s, warm_state=state,
                              threads=args.threads)
         t_w = time.perf_counter() - t0
-        mV = args.speed * np.array([mass_flow(edge, v), mass_flux(st_e, v, GRIDS[g])])
+        flux = duct_flow(case_grid(v, s), st_e, v, args.speed, above=0.0)
+        mV = args.speed * np.array([mass_flow(edge, v), sum(d["mdot"] for d in flux)])
         rows.append((g, GRIDS[g], hov.lift, hov.duct_share, t_h, edge.drag,
                      *(edge.drag / mV), edge.pitch_moment, t_e, t_w,
                      warm.lift / edge.lift - 1))

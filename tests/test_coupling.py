@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 
 from ductuav.coupling.case import CaseSettings, rmsd, solve_case
+from ductuav.coupling.duct_flow import duct_flow, single_fan
 from ductuav.coupling.result import lift_drag
 from ductuav.errors import ConfigError
+from ductuav.flow import grid_around
 from ductuav.vehicle import load_vehicle
 
 H = 0.04  # coarse: mechanics only, the 24 mm duct wall is under-resolved
@@ -109,3 +111,35 @@ def test_result_independent_of_threads(vehicle):
     assert r1.lift == r2.lift and np.array_equal(r1.thrust, r2.thrust)
     with pytest.raises(ConfigError, match="threads"):
         solve_case(vehicle, 6000, 6000, 10.7, 0.0, s, threads=0)
+
+
+def _uniform_state(grid, u, w):
+    """Padded state of the uniform flow (u, 0, w) at p = 0."""
+    return {"u": np.full(grid.padded_shape(0), u), "v": np.zeros(grid.padded_shape(1)),
+            "w": np.full(grid.padded_shape(2), w), "p": np.zeros(grid.padded_shape(None))}
+
+
+def test_duct_flow_of_a_uniform_stream(vehicle):
+    """Mass flow rho w A through the duct disk (to the disk's cell count) and total pressure
+    rho w^2 / 2 above the freestream's for the uniform stream (V, 0, w) (p0 = p + rho|u|^2/2)."""
+    one = single_fan(vehicle)
+    grid = grid_around(one, 0.01)
+    rho, V, w = 1.225, 12.0, 3.0
+    (d,) = duct_flow(grid, _uniform_state(grid, V, w), one, V)
+    A = np.pi * one.duct.inner_radius ** 2
+    assert d["mdot"] == pytest.approx(rho * w * A, rel=0.02)
+    assert d["dp0"] == pytest.approx(0.5 * rho * w * w, rel=1e-9)
+    assert d["reversed"] == 0.0
+    assert abs(d["z"] - (one.fans[0].position[2] - 0.015)) <= 0.005
+    (d,) = duct_flow(grid, _uniform_state(grid, V, -w), one, V)   # all upward: no inflow
+    assert d["mdot"] < 0 and d["reversed"] == 1.0 and np.isnan(d["dp0"])
+    with pytest.raises(ConfigError, match="index"):
+        single_fan(vehicle, index=2)
+
+
+def test_study_margins_are_checked(vehicle):
+    with pytest.raises(ConfigError, match="margins"):
+        solve_case(vehicle, 6000, 6000, 0.0, 0.0, CaseSettings(h=H), margins={"top": 1.0})
+    with pytest.raises(ConfigError, match="margins"):
+        solve_case(vehicle, 6000, 6000, 10.7, 0.0, CaseSettings(h=H, domain="tunnel"),
+                   margins={"side": 1.0})

@@ -111,6 +111,8 @@ def test_solve_cli_in_tunnel(capsys):
     for k in ("lift_N", "drag_N", "thrust_front_N", "thrust_aft_N", "pitch_moment_Nm"):
         assert np.isfinite(out[k])
     assert 5.0 < out["lift_N"] < 20.0 and out["drag_N"] > 0.0
+    for fan in ("front", "aft"):   # the ducts' through-flow (coupling.duct_flow)
+        assert 0.0 < out[f"mdot_{fan}_kg_s"] < 1.0 and np.isfinite(out[f"inlet_dp0_{fan}_Pa"])
 
 
 def _glauert_disk_velocity(T, V, A, C, rho=1.225):

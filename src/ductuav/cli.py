@@ -59,7 +59,8 @@ def cmd_polar(args) -> int:
 def cmd_solve(args) -> int:
     import dataclasses
 
-    from .coupling.case import CaseSettings, solve_case
+    from .coupling.case import CaseSettings, case_grid, solve_case
+    from .coupling.duct_flow import duct_flow
     from .vehicle import load_vehicle
     v = load_vehicle(args.vehicle)
     if args.polar:
@@ -75,10 +76,14 @@ def cmd_solve(args) -> int:
         print(f"\rupdate {k:4d}  RMSD front/aft "
               + " ".join(f"{x:8.2e}" for x in res), end="", file=sys.stderr, flush=True)
 
-    res, _ = solve_case(v, args.rpm, rpm_aft, args.speed, np.radians(args.aoa), settings,
-                        progress=progress, threads=args.threads)
+    res, state = solve_case(v, args.rpm, rpm_aft, args.speed, np.radians(args.aoa), settings,
+                            progress=progress, threads=args.threads)
     print(file=sys.stderr)
     out = res.summary()
+    for f, d in zip(v.fans, duct_flow(case_grid(v, settings), state, v, args.speed),
+                    strict=True):
+        out[f"mdot_{f.name}_kg_s"] = d["mdot"]
+        out[f"inlet_dp0_{f.name}_Pa"] = d["dp0"]
     if args.json:
         print(dumps_json(out))
     else:

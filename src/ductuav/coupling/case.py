@@ -31,6 +31,7 @@ from ..rotor.propeller import bet_with_bemt_inflow
 from .result import CaseResult, lift_drag
 from .transfer import DiskTransfer
 
+MARGIN_KEYS = ("above", "below", "ahead", "behind", "side")
 GRIDS = {"test": 0.030, "coarse": 0.022, "medium": 0.016, "fine": 0.012}
 
 
@@ -95,15 +96,33 @@ def _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle):
         raise ConfigError(f"aoa = {np.degrees(aoa)} deg is outside the allowed range [-90, 90]")
 
 
+def case_grid(vehicle, settings: CaseSettings, margins: dict | None = None):
+    """The flow grid of a case: the Hammond test section for ``domain = "tunnel"``, else the
+    free-air box with ``margins`` (rotor diameters, keys of MARGIN_KEYS; default margins of
+    :func:`grid_around` when None)."""
+    margins = dict(margins or {})
+    tunnel = settings.domain == "tunnel"
+    if set(margins) - set(MARGIN_KEYS) or (tunnel and margins):
+        raise ConfigError(f"margins {sorted(margins)}: allowed keys {', '.join(MARGIN_KEYS)}, "
+                          "free air only")
+    if tunnel:
+        return grid_in_tunnel(vehicle, settings.h)
+    return grid_around(vehicle, settings.h, **margins)
+
+
 def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: float,
                settings: CaseSettings | None = None, warm_state: dict | None = None,
-               progress=None, threads: int = 1) -> tuple[CaseResult, dict]:
+               progress=None, threads: int = 1,
+               margins: dict | None = None) -> tuple[CaseResult, dict]:
     """Run one coupled case; returns the result and the flow state (for warm starts).
 
     rpm_front/rpm_aft [RPM] are for ``vehicle.fans[0]`` and ``vehicle.fans[-1]``; speed [m/s];
     aoa [rad] nose-up positive. ``progress(update, residual)`` is called after every update.
     ``threads``: flow-solver threads (a run setting, not a case setting: the result does not
     depend on it; table builds run one thread per worker process).
+    ``margins``: free-air box margins in rotor diameters for :func:`grid_around` (keys above,
+    below, ahead, behind, side), a study setting that tables never use (their box is the
+    default one).
     """
     s = settings or CaseSettings()
     _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle)
@@ -121,7 +140,7 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     if tunnel and (speed <= 0.0 or aoa != 0.0):
         raise ConfigError(f"domain 'tunnel' needs speed > 0 and AoA 0 (got {speed} m/s, "
                           f"{np.degrees(aoa):g} deg): the walls are parallel to the flow")
-    grid = grid_in_tunnel(vehicle, s.h) if tunnel else grid_around(vehicle, s.h)
+    grid = case_grid(vehicle, s, margins)
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
     V_inf_b = freestream_b(speed, aoa)
     solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel), threads=threads)
