@@ -28,10 +28,9 @@ from ductuav.airfoil.csvpolar import write_text_atomic
 from ductuav.coupling.case import CaseSettings, case_grid, solve_case
 from ductuav.coupling.duct_flow import duct_flow, single_fan
 from ductuav.coupling.result import lift_drag
+from ductuav.flow.grid import FREE_MARGINS
 from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.vehicle import load_vehicle
-
-DEFAULT_MARGINS = {"above": 1.5, "below": 3.0, "ahead": 1.5, "behind": 3.0, "side": 1.5}
 
 
 def run_grid(vehicle, geometry, h, speeds, rpm, margins, threads, max_updates):
@@ -44,7 +43,7 @@ def run_grid(vehicle, geometry, h, speeds, rpm, margins, threads, max_updates):
         res, state = solve_case(vehicle, rpm, rpm, V, 0.0, s, warm_state=state,
                                 threads=threads, margins=margins)
         flow = duct_flow(grid, state, vehicle, V)
-        q = max(0.5 * 1.225 * V * V, 1e-9)
+        q = 0.5 * 1.225 * V * V
         rows.append({
             "h_mm": h * 1e3, "cells": int(np.prod(grid.shape)), "speed": V,
             "thrust_N": float(res.thrust.sum()), "lift_N": res.lift, "drag_N": res.drag,
@@ -87,7 +86,7 @@ def main(argv=None):
     veh = load_vehicle()
     if args.geometry == "ducts":
         veh = single_fan(veh)
-    margins = {k: args.margin * m for k, m in DEFAULT_MARGINS.items()}
+    margins = {k: args.margin * m for k, m in FREE_MARGINS.items()}
     rows = []
     if args.json is not None and args.json.exists():
         rows = json.loads(args.json.read_text())["rows"]

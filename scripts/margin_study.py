@@ -16,6 +16,8 @@ import time
 
 import numpy as np
 
+from ductuav.flow.grid import FREE_MARGINS
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -25,26 +27,19 @@ def main(argv=None) -> int:
     ap.add_argument("--rpm", type=float, default=6000.0)
     ap.add_argument("--window", type=int, default=None,
                     help="averaging window [BET updates] (default: CaseSettings')")
-    for name, dflt in (("above", 1.5), ("below", 3.0), ("ahead", 1.5), ("behind", 3.0),
-                       ("side", 1.5)):
+    for name, dflt in FREE_MARGINS.items():
         ap.add_argument(f"--{name}", type=float, default=dflt, help="margin [rotor diameters]")
     a = ap.parse_args(argv)
-    import ductuav.coupling.case as case
-    from ductuav.coupling.case import CaseSettings, solve_case
-    from ductuav.flow.grid import grid_around
+    from ductuav.coupling.case import CaseSettings, case_grid, solve_case
     from ductuav.vehicle import load_vehicle
 
-    margins = {k: getattr(a, k) for k in ("above", "below", "ahead", "behind", "side")}
-
-    def around(vehicle, h, **_):
-        return grid_around(vehicle, h, **margins)
-
-    case.grid_around = around                 # the case builds its grid with these margins
+    margins = {k: getattr(a, k) for k in FREE_MARGINS}
     v = load_vehicle()
     t0 = time.perf_counter()
     kw = {} if a.window is None else {"window": a.window, "min_updates": max(20, a.window + 5)}
-    r, _ = solve_case(v, a.rpm, a.rpm, a.speed, np.radians(a.aoa_deg), CaseSettings(h=a.h, **kw))
-    g = around(v, a.h)
+    s = CaseSettings(h=a.h, **kw)
+    r, _ = solve_case(v, a.rpm, a.rpm, a.speed, np.radians(a.aoa_deg), s, margins=margins)
+    g = case_grid(v, s, margins)
     parts = " / ".join(f"{n} {fz:+.3f}" for n, fz in zip(r.part_names, r.part_force_b[:, 2],
                                                           strict=True))
     print(f"h {a.h} m, V {a.speed} m/s, {a.rpm:g} RPM, margins {margins}: cells "

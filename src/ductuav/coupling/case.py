@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
 from ..flow.geometry import Geometry
-from ..flow.grid import freestream_b, grid_around, grid_in_tunnel
+from ..flow.grid import FREE_MARGINS, freestream_b, grid_around, grid_in_tunnel
 from ..flow.solver import FlowSolver
 from ..rotor.bet import BladeDisk, element_forces_h, solve_bet
 from ..rotor.disk import disk_grid, element_positions_h, hub_to_body
@@ -31,7 +31,6 @@ from ..rotor.propeller import bet_with_bemt_inflow
 from .result import CaseResult, lift_drag
 from .transfer import DiskTransfer
 
-MARGIN_KEYS = ("above", "below", "ahead", "behind", "side")
 GRIDS = {"test": 0.030, "coarse": 0.022, "medium": 0.016, "fine": 0.012}
 
 
@@ -98,12 +97,12 @@ def _check_inputs(rpm_front, rpm_aft, speed, aoa, vehicle):
 
 def case_grid(vehicle, settings: CaseSettings, margins: dict | None = None):
     """The flow grid of a case: the Hammond test section for ``domain = "tunnel"``, else the
-    free-air box with ``margins`` (rotor diameters, keys of MARGIN_KEYS; default margins of
-    :func:`grid_around` when None)."""
+    free-air box with ``margins`` (rotor diameters, keys of FREE_MARGINS; the default box when
+    None)."""
     margins = dict(margins or {})
     tunnel = settings.domain == "tunnel"
-    if set(margins) - set(MARGIN_KEYS) or (tunnel and margins):
-        raise ConfigError(f"margins {sorted(margins)}: allowed keys {', '.join(MARGIN_KEYS)}, "
+    if set(margins) - set(FREE_MARGINS) or (tunnel and margins):
+        raise ConfigError(f"margins {sorted(margins)}: allowed keys {', '.join(FREE_MARGINS)}, "
                           "free air only")
     if tunnel:
         return grid_in_tunnel(vehicle, settings.h)

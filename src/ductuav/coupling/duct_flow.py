@@ -22,6 +22,7 @@ import dataclasses
 import numpy as np
 
 from ..errors import ConfigError
+from ..flow.grid import cell_centred
 
 
 def single_fan(vehicle, index: int = 0):
@@ -41,14 +42,11 @@ def duct_flow(grid, state: dict, vehicle, speed: float, above: float | None = No
     h = grid.h
     above = 1.5 * h if above is None else float(above)
     u, v, w, p = (grid.interior(np.asarray(state[k])) for k in ("u", "v", "w", "p"))
-    if w.shape[:2] != p.shape[:2]:
+    if p.shape != tuple(grid.shape):
         raise ConfigError("duct_flow: the state is not on this grid")
     xc, yc, zc = grid.coords(None)
     zf = grid.axis_coords(2, True)
-    # cell-centred speed^2 and total pressure
-    q2 = ((0.5 * (u[1:] + u[:-1])) ** 2 + (0.5 * (v[:, 1:] + v[:, :-1])) ** 2
-          + (0.5 * (w[:, :, 1:] + w[:, :, :-1])) ** 2)
-    p0 = p + 0.5 * rho * q2
+    p0 = p + 0.5 * rho * (cell_centred(u, v, w) ** 2).sum(axis=-1)   # cell-centred
     out = []
     for f in vehicle.fans:
         z = float(f.position[2]) - above
@@ -60,7 +58,8 @@ def duct_flow(grid, state: dict, vehicle, speed: float, above: float | None = No
         wk = w[:, :, k][disk]
         p0k = 0.5 * (p0[:, :, k - 1] + p0[:, :, k])[disk]
         wp = np.maximum(wk, 0.0)
-        dp0 = float((wp * p0k).sum() / wp.sum()) if wp.sum() > 0 else float("nan")
+        inflow = wp.sum()
+        dp0 = float((wp * p0k).sum() / inflow) if inflow > 0 else float("nan")
         out.append({"mdot": float(rho * wk.sum() * h * h), "dp0": dp0 - 0.5 * rho * speed ** 2,
                     "reversed": float(np.mean(wk < 0.0)), "z": float(zf[k])})
     return out

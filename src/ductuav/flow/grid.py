@@ -213,8 +213,20 @@ def vehicle_extent(vehicle) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def grid_around(vehicle, h: float, above: float = 1.5, below: float = 3.0, ahead: float = 1.5,
-                behind: float = 3.0, side: float = 1.5, fft_sizes: bool = True) -> Grid:
+#: free-air box margins [rotor diameters] of :func:`grid_around` (the table's box)
+FREE_MARGINS = {"above": 1.5, "below": 3.0, "ahead": 1.5, "behind": 3.0, "side": 1.5}
+
+
+def cell_centred(u, v, w) -> np.ndarray:
+    """Cell-centred velocity (nx, ny, nz, 3) from the interior face values (face averages)."""
+    return np.stack([0.5 * (u[1:] + u[:-1]), 0.5 * (v[:, 1:] + v[:, :-1]),
+                     0.5 * (w[:, :, 1:] + w[:, :, :-1])], axis=-1)
+
+
+def grid_around(vehicle, h: float, above: float = FREE_MARGINS["above"],
+                below: float = FREE_MARGINS["below"], ahead: float = FREE_MARGINS["ahead"],
+                behind: float = FREE_MARGINS["behind"], side: float = FREE_MARGINS["side"],
+                fft_sizes: bool = True) -> Grid:
     """A grid of spacing ``h`` [m] around the vehicle's fuselage and rotor disks.
 
     Margins are in rotor diameters D = 2 R, measured from the vehicle's bounding box: ``above``

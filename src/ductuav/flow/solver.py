@@ -35,7 +35,7 @@ import numpy as np
 from ..errors import ConfigError, ConvergenceError
 from . import kernels
 from .boundary import OpenBoundary
-from .grid import NG, Grid
+from .grid import NG, Grid, cell_centred
 from .poisson import PoissonFFT
 
 #: flow-solver threads for a single case: two, or the machine's cores when fewer
@@ -318,9 +318,7 @@ class FlowSolver:
 
     def cell_velocity(self) -> np.ndarray:
         """Cell-centred velocity (nx, ny, nz, 3) [m/s] (face averages)."""
-        u, v, w, _ = self.fields()
-        return np.stack([0.5 * (u[1:] + u[:-1]), 0.5 * (v[:, 1:] + v[:, :-1]),
-                         0.5 * (w[:, :, 1:] + w[:, :, :-1])], axis=-1)
+        return cell_centred(*self.fields()[:3])
 
     def mid_plane_slices(self, z_plane: float | None = None) -> dict:
         """Cell-centred velocity and pressure on the plane y = 0 ("xz": arrays (nx, nz)) and on
