@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ductuav.canonical.shapes import ring_vehicle
 from ductuav.cliutil import json_clean
 from ductuav.errors import DuctUAVError
 from ductuav.export.openfoam import CaseOptions, write_case
@@ -56,6 +57,29 @@ CASES = {
                                  "--base-cell 0.096 --body-level 2 --duct-level 3 "
                                  "--rotor-level 3 --stl-cell 0.006 --iterations 200 --out DIR"),
 }
+#: the bare rings of the flow-walls ladder (``ductuav.canonical.flow_cases.ring_case``'s
+#: shape and stream: mid-wall D 0.267 m, chord 0.10 m, 10 m/s, no fan): name -> (wall
+#: thickness [m], incidence from axial flow [deg], CaseOptions keywords)
+RING_D, RING_C, RING_V = 0.267, 0.10, 10.0
+RING_CASES = {
+    "ring24_axial": (0.024, 0.0, dict(iterations=400, write_every=25)),
+    "ring24_inc8.7": (0.024, 8.7, dict(iterations=400, write_every=25)),
+    "ring4_inc8.7": (0.004, 8.7, dict(iterations=400, write_every=25, duct_level=5,
+                                      stl_cell=0.0015)),
+}
+for _name, (_t, _inc, _kw) in RING_CASES.items():
+    CASES[_name] = (_kw, f"python scripts/openfoam_reference.py run {_name} (the ring of "
+                         f"ring_case({_t}, {_inc}, ...); export: --geometry ducts --fans-off)")
+
+
+def ring_setup(name: str):
+    """(vehicle, options) of a bare-ring case: the ring as a one-fan vehicle, the stream at
+    the incidence from the ring's axis (AoA = incidence - 90 deg, as ring_case)."""
+    t, inc, kw = RING_CASES[name]
+    vehicle = ring_vehicle(load_vehicle(), RING_D, RING_C, t, min(0.012, 0.5 * t))
+    opt = CaseOptions(W, W, speed=RING_V, aoa=math.radians(inc) - 0.5 * math.pi,
+                      geometry="ducts", rotors=False, **kw)
+    return vehicle, opt
 
 
 def case_dir(args) -> Path:
@@ -63,10 +87,13 @@ def case_dir(args) -> Path:
 
 
 def cmd_run(args) -> None:
-    kw, _ = CASES[args.name]
     out = case_dir(args)
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_case(load_vehicle(), CaseOptions(W, W, aoa=0.0, **kw), out, force=args.force)
+    if args.name in RING_CASES:
+        vehicle, opt = ring_setup(args.name)
+    else:
+        vehicle, opt = load_vehicle(), CaseOptions(W, W, aoa=0.0, **CASES[args.name][0])
+    write_case(vehicle, opt, out, force=args.force)
     print(f"{time.strftime('%H:%M:%S')} running {out}", flush=True)
     print(f"wall {run_case(out, nice=args.nice):.0f} s")
 
@@ -95,8 +122,16 @@ def cmd_summarize(args) -> None:
     hist = res.pop("history")
     lift = np.array(hist["lift_N"])
     done = res["n_iterations"] >= rec["options"]["iterations"]
-    res["status"] = "settled" if (done and settled(lift)) else "NOT CONVERGED"
-    res["settling"] = "total lift within +/-0.5 N of its mean over the last 50 iterations"
+    if args.name in RING_CASES:
+        res["ring"] = ring_coefficients(args.name, res)
+        tol = 0.01 * res["ring"]["q_Dc_N"]
+        ok = settled(lift, tol=tol) and settled(np.array(hist["drag_N"]), tol=tol)
+        res["settling"] = ("lift and drag within +/-0.01 q D c of their means over the last "
+                           "50 iterations")
+    else:
+        ok = settled(lift)
+        res["settling"] = "total lift within +/-0.5 N of its mean over the last 50 iterations"
+    res["status"] = "settled" if (done and ok) else "NOT CONVERGED"
     res["command"] = CASES.get(args.name, (None, "see options"))[1]
     res["options"] = rec["options"]
     res["layout"] = rec["layout"]
@@ -127,6 +162,21 @@ def cmd_summarize(args) -> None:
     print(f"{args.name}: {res['status']}, {res['n_iterations']} it, lift {res['lift_N']:.3f} N")
 
 
+def ring_coefficients(name: str, res: dict) -> dict:
+    """C_L, C_D on D c and the bore's mass flow over rho V_axial pi R_i^2 (ring_case's
+    definitions; the mass flow is taken in the rotor plane, 35 mm below the inlet plane, where
+    ring_case takes it at mid-chord: the walls pass no air, so every bore section carries the
+    same flow)."""
+    t, inc, _ = RING_CASES[name]
+    q = 0.5 * 1.225 * RING_V ** 2
+    Ri = 0.5 * (RING_D - t)
+    v_axial = RING_V * math.cos(math.radians(inc))
+    return {"thickness_m": t, "incidence_deg": inc, "q_Dc_N": q * RING_D * RING_C,
+            "CL": res["lift_N"] / (q * RING_D * RING_C),
+            "CD": res["drag_N"] / (q * RING_D * RING_C),
+            "mdot_ratio": res["mdot_ring_kg_s"] / (1.225 * v_axial * math.pi * Ri ** 2)}
+
+
 def dominant_period(x: np.ndarray) -> float | None:
     """Period [iterations] of the strongest oscillation of ``x`` (mean and trend removed), or
     None for fewer than 40 values. Pseudo-time of a steady solver, not physical time."""
@@ -154,6 +204,8 @@ def cmd_table(args) -> None:
     rows = []
     for p in sorted(DOCS.glob("*.json")):
         r = json.loads(p.read_text())
+        if "ring" in r:
+            continue
         rp = r.get("residual_p")
         rows.append(
             f"| {p.stem} | {r['status']} | {r['cells']} | {r['n_iterations']} | "
@@ -164,7 +216,8 @@ def cmd_table(args) -> None:
             f"{r['lift_body_N']:.2f} / {r['lift_front_duct_N']:.2f} / {r['lift_aft_duct_N']:.2f}"
             f" | {rp:.1e} | {r['mesh_log'].get('snappyHexMesh_clock_s') or 0:.0f} + "
             f"{r['wall_s']:.0f} | {periods(r)} |")
-    table = "\n".join(rows) + "\n\n" + BAND_HEAD + "\n".join(band_rows())
+    table = ("\n".join(rows) + "\n\n" + BAND_HEAD + "\n".join(band_rows()) + "\n\n"
+             + RING_HEAD + "\n".join(ring_rows()))
     doc = ROOT / "docs" / "openfoam_reference.md"
     text = doc.read_text() if doc.exists() else ""
     start, end = "<!-- table start -->", "<!-- table end -->"
@@ -178,6 +231,32 @@ def cmd_table(args) -> None:
 BAND_HEAD = ("Wall lift in 1 cm height bands (z down from the top of the walls; mean of the "
              "last 50 iterations):\n\n| case | band edges z [m] | lift per band top -> bottom [N] |"
              "\n|---|---|---|\n")
+
+
+RING_HEAD = ("The bare rings (10 m/s, no fan; C_L, C_D on D c; mass flow over rho V_axial "
+             "pi R_i^2; ours: `scripts/canonical_walls.py`, log-law walls, from "
+             "`docs/canonical_walls.json`):\n\n| case | status | cells | iterations | C_L "
+             "(min .. max, last 50) | C_D | mdot ratio | ours: h mm -> C_L / C_D / mdot |\n"
+             "|---|---|---|---|---|---|---|---|\n")
+#: OpenFOAM ring case -> our canonical case name
+OURS = {"ring24_axial": "ring-axial", "ring24_inc8.7": "ring-8.7", "ring4_inc8.7": "thin-8.7"}
+
+
+def ring_rows() -> list[str]:
+    ours = json.loads((ROOT / "docs" / "canonical_walls.json").read_text())
+    rows = []
+    for p in sorted(DOCS.glob("ring*.json")):
+        r = json.loads(p.read_text())
+        g, q = r["ring"], r["ring"]["q_Dc_N"]
+        mine = sorted(((int(k.split("@")[1].split("mm")[0]), v) for k, v in ours.items()
+                       if k.startswith(OURS[p.stem] + "@") and k.endswith("/log-law")),
+                      key=lambda x: -x[0])
+        rows.append(f"| {p.stem} | {r['status']} | {r['cells']} | {r['n_iterations']} | "
+                    f"{g['CL']:.3f} ({r['lift_band_N'][0] / q:.3f} .. "
+                    f"{r['lift_band_N'][1] / q:.3f}) | {g['CD']:.3f} | {g['mdot_ratio']:.3f} | "
+                    + "; ".join(f"{h}: {v['CL']:.3f} / {v['CD']:.3f} / {v['mdot_ratio']:.3f}"
+                                for h, v in mine) + " |")
+    return rows
 
 
 def periods(r: dict) -> str:

@@ -338,3 +338,68 @@ def test_read_back_of_synthetic_outputs(case, tmp_path):
     assert r["mdot_front_kg_s"] == pytest.approx(1.225 * 0.3)
     assert r["residual_p"] == pytest.approx(0.2 / 3) and r["wall_s"] == 4.0
     assert r["bands"]["lift_N"] == pytest.approx([1.0] * 10)
+
+
+# ---------------------------------------------------------------------- bare ring, fans off
+def test_bare_ring_case_meshes_the_canonical_ring_without_rotors(vehicle, tmp_path):
+    """The flow-walls ladder's ring as a one-fan vehicle (``ring_vehicle``): the same signed
+    distance as ``canonical.shapes.ring``, one wall patch (no body surface), no rotorDisk,
+    the inlet mass-flow zone kept; its STL holds the ring's volume within 3 %."""
+    from ductuav.canonical.shapes import ring, ring_vehicle
+    D, C, t = 0.267, 0.10, 0.024
+    rv = ring_vehicle(vehicle, D, C, t, 0.012)
+    p = np.random.default_rng(1).uniform(-0.2, 0.2, (20000, 3))
+    assert np.abs(Geometry.from_vehicle(rv, "ducts").sdf(p) - ring(D, C, t, 0.012).sdf(p)).max() \
+        < 1e-12
+    opt = of.CaseOptions(0.0, 0.0, 10.0, aoa=math.radians(8.7 - 90.0), geometry="ducts",
+                         rotors=False, stl_cell=0.004, iterations=20)
+    rec = of.write_case(rv, opt, tmp_path / "ring")
+    out = tmp_path / "ring"
+    assert rec["parts"] == ["ring_duct"] and rec["rotors"] is False
+    assert sorted(x.name for x in (out / "constant" / "triSurface").iterdir()) == ["ring_duct.stl"]
+    assert "rotorDisk" not in (out / "system" / "fvOptions").read_text()
+    ctrl = (out / "system" / "controlDict").read_text()
+    assert "forces_ring_duct" in ctrl and "forces_body" not in ctrl and "mdot_ring" in ctrl
+    verts, tris = weld_corners(read_stl(out / "constant" / "triSurface" / "ring_duct.stl"))
+    Ri = 0.5 * (D - t)
+    v_ring = math.pi * ((Ri + t) ** 2 - Ri ** 2) * C - 2 * (1 - math.pi / 4) * 0.012 ** 2 * \
+        2 * math.pi * (Ri + 0.5 * t) * 2           # four rounded corners of the section
+    assert abs(enclosed_volume(verts, tris)) == pytest.approx(v_ring, rel=0.03)
+
+
+def test_fans_off_options_need_no_rpm_and_reject_a_bad_geometry():
+    from ductuav.errors import ConfigError
+    of.CaseOptions(0.0, 0.0, 10.0, rotors=False)
+    with pytest.raises(ConfigError, match="omega_front"):
+        of.CaseOptions(0.0, 0.0, 10.0)
+    with pytest.raises(ConfigError, match="geometry = 'ring'"):
+        of.CaseOptions(W6000, W6000, 10.0, geometry="ring")
+
+
+def test_read_back_without_rotors(vehicle, tmp_path):
+    """Fans off: the lift and drag are the walls' alone, no thrust keys, the bore's flow."""
+    from ductuav.canonical.shapes import ring_vehicle
+    from ductuav.export.openfoam_results import read_results
+    rv = ring_vehicle(vehicle, 0.267, 0.10, 0.024, 0.012)
+    aoa = math.radians(-90.0)
+    out = tmp_path / "ring"
+    of.write_case(rv, of.CaseOptions(0.0, 0.0, 10.0, aoa=aoa, geometry="ducts", rotors=False,
+                                     stl_cell=0.008, iterations=20), out)
+    (out / "log.simpleFoam").write_text("".join(
+        f"Time = {it}\n\nGAMG:  Solving for p, Initial residual = 0.01, Final residual = 0.001"
+        f"\nExecutionTime = {it} s  ClockTime = {it} s\n\n" for it in (1, 2, 3)))
+    d = out / "postProcessing" / "forces_ring_duct" / "0"
+    d.mkdir(parents=True)
+    (d / "force.dat").write_text("# Time (total) (p) (v)\n" + "".join(
+        f"{it}\t(0.5 0 2.0)\t(0 0 0)\t(0 0 0)\n" for it in (1, 2, 3)))
+    d = out / "postProcessing" / "mdot_ring" / "0"
+    d.mkdir(parents=True)
+    (d / "surfaceFieldValue.dat").write_text("".join(f"{it}\t0.5\n" for it in (1, 2, 3)))
+    r = read_results(out, window=3)
+    assert not any(k.startswith("thrust_") for k in r)
+    # stream down +z (AoA -90 deg): drag along +z = 2.0 N, lift -Fx... in wind axes
+    from ductuav.coupling.result import lift_drag
+    L, Dr = lift_drag(np.array([0.5, 0.0, 2.0]), aoa)
+    assert r["lift_N"] == pytest.approx(L) and r["drag_N"] == pytest.approx(Dr)
+    assert Dr == pytest.approx(2.0)
+    assert r["mdot_ring_kg_s"] == pytest.approx(1.225 * 0.5)

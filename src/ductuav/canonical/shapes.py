@@ -6,6 +6,7 @@ interface the solver needs: ``sdf(points)`` [m] (negative inside), ``part_index(
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,3 +47,19 @@ def ring(D: float, chord: float, thickness: float, lip_radius: float) -> Geometr
     axis on z (the vehicle's ``"ducts"`` shape with one fan at the origin)."""
     return Geometry("ducts", [("ring", (0.0, 0.0, 0.0))], inner_radius=0.5 * (D - thickness),
                     thickness=thickness, chord=chord, lip_radius=lip_radius, rotor_depth=0.035)
+
+
+def ring_vehicle(vehicle, D: float, chord: float, thickness: float, lip_radius: float):
+    """``vehicle`` reduced to the bare ring of :func:`ring` (one fan ``ring`` at the origin,
+    the same rounded inlet and exit edges): its ``Geometry.from_vehicle(..., "ducts")`` is
+    that ring, so a solver that takes a vehicle (the OpenFOAM export) meshes the same solid.
+    The body is shrunk to the ring's outline: it only sets the free-air box."""
+    fan = replace(vehicle.fans[0], name="ring", position=np.zeros(3), tilt=0.0)
+    duct = replace(vehicle.duct, inner_radius=0.5 * (D - thickness), chord=chord,
+                   thickness=thickness, lip_radius=lip_radius, rotor_depth=0.035,
+                   exit_radius=lip_radius)
+    d_out = D + thickness
+    body = replace(vehicle.body, length=d_out, width=d_out, height=chord, corner_radius=0.0,
+                   edge_radius=0.0)
+    return replace(vehicle, name=f"{vehicle.name} bare ring", fans=(fan,), duct=duct,
+                   body=body)

@@ -53,7 +53,8 @@ def cmd_export_openfoam(args) -> int:
     opt = replace(options_from_args(args), base_cell=args.base_cell, box_levels=args.box_levels,
                   body_level=args.body_level, duct_level=args.duct_level,
                   rotor_level=args.rotor_level, stl_cell=args.stl_cell,
-                  write_every=min(args.write_every, args.iterations))
+                  write_every=min(args.write_every, args.iterations),
+                  geometry=args.geometry, rotors=not args.fans_off)
     rec = write_case(load_vehicle(args.vehicle), opt, args.out, force=args.force)
     summary = {"case": str(args.out), "layout": rec["layout"],
                "stl_triangles": rec["stl_triangles"], "run": f"{args.out}/Allrun"}
@@ -118,6 +119,10 @@ def add_export_parser(subparsers) -> None:
     sp.add_argument("--rotor-level", type=int_in(0, 8), default=4)
     sp.add_argument("--stl-cell", type=finite_float(2e-4, 0.05), default=0.003,
                     help="marching-tetrahedra lattice of the STL [m]")
+    sp.add_argument("--geometry", choices=("fuselage", "ducts"), default="fuselage",
+                    help="the vehicle, or its duct rings alone (default %(default)s)")
+    sp.add_argument("--fans-off", action="store_true",
+                    help="no rotor source: the bare walls in the stream")
     sp.add_argument("--iterations", type=int_in(1, 100000), default=300)
     sp.add_argument("--write-every", type=int_in(1, 100000), default=25)
     sp.add_argument("--json", action="store_true")

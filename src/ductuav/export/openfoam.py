@@ -63,6 +63,7 @@ from .openfoam_mesh import (  # noqa: F401  (re-exported)
     shaft_axis,
     snappy_dict,
     topo_set_dict,
+    wall_parts,
     write_surfaces,
 )
 from .openfoam_options import NU, RHO, CaseOptions
@@ -81,8 +82,8 @@ def control_dict(vehicle, geo: Geometry, opt: CaseOptions) -> dict:
     forces = {"type": "forces", "libs": ['"libforces.so"'], "writeControl": "timeStep",
               "writeInterval": 1, "log": False, "rho": "rhoInf", "rhoInf": RHO,
               "CofR": ff.vec((0, 0, 0))}
-    functions = {f"forces_{p}": {**forces, "patches": [p]} for p in geo.part_names}
-    functions["forces_bands"] = {**forces, "patches": list(geo.part_names),
+    functions = {f"forces_{p}": {**forces, "patches": [p]} for p in wall_parts(geo)}
+    functions["forces_bands"] = {**forces, "patches": list(wall_parts(geo)),
                                  "binData": {"nBin": n_bands(geo), "direction": ff.vec((0, 0, 1)),
                                              "cumulative": False}}
     for fan in vehicle.fans:
@@ -140,7 +141,7 @@ def field_files(geo: Geometry, opt: CaseOptions) -> dict[str, tuple[str, dict]]:
     u_inf = -opt.speed * np.array([math.cos(opt.aoa), 0.0, math.sin(opt.aoa)])
     k_in, w_in = turbulence_inflow(opt.speed)
     U, uni = ff.vec(u_inf), ff.Raw
-    walls = {p: None for p in geo.part_names}
+    walls = wall_parts(geo)
     if opt.tunnel:
         outer = {
             "U": {"inlet": {"type": "fixedValue", "value": uni(f"uniform {U}")},
@@ -228,7 +229,7 @@ rm -rf constant/polyMesh 0 [1-9]* postProcessing log.*
 
 def case_files(vehicle, opt: CaseOptions) -> tuple[dict[str, str], Layout, Geometry]:
     """Every text file of the case (relative path -> text), the layout and the geometry."""
-    geo = Geometry.from_vehicle(vehicle)
+    geo = Geometry.from_vehicle(vehicle, opt.geometry)
     lay = mesh_layout(vehicle, opt)
     v = __version__
 
@@ -239,7 +240,7 @@ def case_files(vehicle, opt: CaseOptions) -> tuple[dict[str, str], Layout, Geome
         "system/blockMeshDict": f("blockMeshDict", block_mesh_dict(lay, opt.tunnel)),
         "system/snappyHexMeshDict": f("snappyHexMeshDict", snappy_dict(vehicle, geo, lay, opt)),
         "system/topoSetDict": f("topoSetDict", topo_set_dict(vehicle, lay)),
-        "system/fvOptions": f("fvOptions", fv_options_dict(vehicle, opt)),
+        "system/fvOptions": f("fvOptions", fv_options_dict(vehicle, opt) if opt.rotors else {}),
         "system/controlDict": f("controlDict", control_dict(vehicle, geo, opt)),
         "system/fvSchemes": f("fvSchemes", FV_SCHEMES),
         "system/fvSolution": f("fvSolution", FV_SOLUTION),
@@ -275,7 +276,8 @@ def case_record(vehicle, opt: CaseOptions, lay: Layout, geo: Geometry) -> dict:
                         for k, v in asdict(opt).items()},
             "layout": {k: (list(v) if isinstance(v, tuple) else v)
                        for k, v in asdict(lay).items()},
-            "rho": RHO, "nu": NU, "fans": fans, "parts": list(geo.part_names),
+            "rho": RHO, "nu": NU, "fans": fans, "rotors": opt.rotors,
+            "parts": list(wall_parts(geo)),
             "bands": {"n": n_bands(geo), "z_top": geo.z_top,
                       "z_bottom": max(geo.z_bot, geo.z_ring_bot)}}
 

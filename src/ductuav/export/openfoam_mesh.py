@@ -24,6 +24,12 @@ from .surface import marching_tetrahedra, write_stl
 TUNNEL_LENGTH = 3.4
 
 
+def wall_parts(geo: Geometry) -> tuple[str, ...]:
+    """The parts with walls: all of ``geo.part_names``, less the body of a ``"ducts"`` shape
+    (the duct rings alone have no body surface)."""
+    return tuple(p for p in geo.part_names if not (geo.kind == "ducts" and p == "body"))
+
+
 @dataclass(frozen=True)
 class Layout:
     """Background mesh: x and y single blocks, z stacked blocks; the rotor lattice."""
@@ -145,7 +151,7 @@ def snappy_dict(vehicle, geo: Geometry, lay: Layout, opt: CaseOptions) -> dict:
     dom_hi = np.array([lay.x[1], lay.y[1], lay.z[-1][1]])
     boxes = {"box_outer": (lo - [1.5 * D, 0.5 * D, 0.5 * D], hi + [1.0 * D, 0.5 * D, 2.0 * D]),
              "box_inner": (lo - [0.5 * D, 0.15 * D, 0.15 * D], hi + [0.25 * D, 0.15 * D, 0.5 * D])}
-    geometry = {f"{p}.stl": {"type": "triSurfaceMesh", "name": p} for p in geo.part_names}
+    geometry = {f"{p}.stl": {"type": "triSurfaceMesh", "name": p} for p in wall_parts(geo)}
     regions = {}
     for (name, (a, b)), level in zip(boxes.items(), opt.box_levels, strict=True):
         a, b = np.maximum(a, dom_lo + 1e-3), np.minimum(b, dom_hi - 1e-3)
@@ -163,7 +169,7 @@ def snappy_dict(vehicle, geo: Geometry, lay: Layout, opt: CaseOptions) -> dict:
         regions[f"{fan.name}_bore"] = {"mode": "inside",
                                        "levels": ff.Raw(f"((1e15 {opt.rotor_level}))")}
     surfaces = {p: {"level": ff.Raw(f"({lv} {lv})"), "patchInfo": {"type": "wall"}}
-                for p in geo.part_names
+                for p in wall_parts(geo)
                 for lv in [opt.body_level if p == "body" else opt.duct_level]}
     return {
         "castellatedMesh": True, "snap": True, "addLayers": False,
@@ -229,6 +235,8 @@ def write_surfaces(folder: Path, geo: Geometry, h: float) -> dict[str, int]:
     part = geo.part_index(verts[tris].mean(axis=1))
     counts = {}
     for i, name in enumerate(geo.part_names):
+        if name not in wall_parts(geo):
+            continue
         sel = tris[part == i]
         write_stl(folder / f"{name}.stl", verts, sel, name)
         counts[name] = int(len(sel))

@@ -12,6 +12,7 @@ from ..errors import ConfigError
 
 RHO = 1.225      # air density [kg/m^3], as our solver
 NU = 1.5e-5      # kinematic viscosity [m^2/s], as our solver
+GEOMETRIES = ("fuselage", "ducts")
 
 
 @dataclass(frozen=True)
@@ -33,9 +34,13 @@ class CaseOptions:
     iterations: int = 300
     write_every: int = 10
     tunnel_ahead: float = 1.1      # tunnel inlet ahead of the reference point [m]
+    geometry: str = "fuselage"     # "fuselage" (the vehicle) or "ducts" (the duct rings alone)
+    rotors: bool = True            # False: no rotorDisk source (fans off, the bare walls)
 
     def __post_init__(self):
-        for name in ("omega_front", "omega_aft"):
+        if self.geometry not in GEOMETRIES:
+            raise ConfigError(f"geometry = {self.geometry!r}; use one of {GEOMETRIES}")
+        for name in ("omega_front", "omega_aft") if self.rotors else ():
             w = getattr(self, name)
             if not (math.isfinite(w) and w > 0.0):
                 raise ConfigError(f"{name} = {w!r} must be > 0 (rotorDisk needs a turning rotor)")

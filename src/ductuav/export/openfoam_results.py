@@ -147,7 +147,8 @@ def _read_results(case: Path, window: int) -> dict:
     opt, fans, parts = rec["options"], rec["fans"], rec["parts"]
     aoa, rho = float(opt["aoa"]), float(rec["rho"])
     pp = case / "postProcessing"
-    log = read_solver_log(case / "log.simpleFoam", len(fans))
+    disks = fans if rec.get("rotors", True) else []      # fans with a rotorDisk source
+    log = read_solver_log(case / "log.simpleFoam", len(disks))
     part_F, common = {}, set(log["lift"])
     for p in parts:
         its_p, F = read_vector_rows(pp / f"forces_{p}" / "0" / "force.dat")
@@ -159,9 +160,9 @@ def _read_results(case: Path, window: int) -> dict:
     n = its.size
     for p in parts:
         part_F[p] = np.array([part_F[p][i] for i in its])
-    sign = np.array([-1.0 if f["mirrored"] else 1.0 for f in fans])
-    thrust = sign * np.array([log["lift"][i] for i in its])         # (n, nfan), + up
-    zh = np.array([f["shaft_z_b"] for f in fans])
+    sign = np.array([-1.0 if f["mirrored"] else 1.0 for f in disks])
+    thrust = sign * np.array([log["lift"][i] for i in its]).reshape(n, len(disks))  # + up
+    zh = np.array([f["shaft_z_b"] for f in disks]).reshape(len(disks), 3)
     rotor_F = -thrust[:, :, None] * zh[None]           # (n, nfan, 3) thrust along -z_h
     wall_F = sum(part_F[p] for p in parts)
     total_F = wall_F + rotor_F.sum(axis=1)
@@ -175,7 +176,7 @@ def _read_results(case: Path, window: int) -> dict:
            "lift_band_N": [float(lift[-w:].min()), float(lift[-w:].max())],
            "n_iterations": int(its[-1]), "cells": read_cells(case),
            "wall_s": log["clock_s"], "window": w}
-    for i, f in enumerate(fans):
+    for i, f in enumerate(disks):
         out[f"thrust_{f['name']}_N"] = float(thrust[-w:, i].mean())
     for p in parts:
         out[f"lift_{p}_N"] = float(np.mean([lift_drag(F, aoa)[0] for F in part_F[p][-w:]]))
