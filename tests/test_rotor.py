@@ -26,7 +26,7 @@ class ThinAirfoil:
     def __init__(self, cd0=0.0):
         self.cd0 = cd0
 
-    def coefficients(self, alpha):
+    def coefficients(self, alpha, reynolds=None):
         a = np.asarray(alpha, dtype=float)
         return 2 * np.pi * a, np.full_like(a, self.cd0)
 

@@ -127,7 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("polar", help="generate a polar CSV with NeuralFoil (extra 'polars')")
     sp.add_argument("--airfoil", required=True, help="e.g. goe527, naca4412")
     sp.add_argument("--out", required=True)
-    sp.add_argument("--reynolds", type=finite_float(1e3, 1e8), default=7e4)
+    sp.add_argument("--reynolds", default="7e4",
+                    help="RE, or RE_MIN:RE_MAX:N for N levels spaced evenly in ln Re (a "
+                         "multi-Re polar; reference Re 7e4), all in [1e3, 1e8]")
     sp.add_argument("--n-crit", type=finite_float(1.0, 15.0), default=9.0)
     sp.add_argument("--model-size", default="xxlarge")
     sp.set_defaults(func=cmd_polar)

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from ..errors import ConfigError
-from .csvpolar import read_polar_csv
+from .csvpolar import PolarFile, read_polar_csv
 from .viterna import extend_polar, viterna_cd_max
 
 GRID_STEP_DEG = 0.1
@@ -65,6 +65,46 @@ def hermite_cell_coefficients(y: np.ndarray, m: np.ndarray) -> np.ndarray:
     m1 = np.roll(m, -1, axis=-1)
     dy = y1 - y
     return np.stack([y, m, 3.0 * dy - 2.0 * m - m1, -2.0 * dy + m + m1], axis=-1)
+
+
+def _cell_index(alpha):
+    """Cell index k and in-cell position s in [0, 1) for ``alpha`` [rad], any real.
+
+    t = (alpha + pi) / h, k = floor(t) taken modulo N (periodic wrap), s = t - floor(t).
+    NaN or infinite alpha gives NaN coefficients.
+    """
+    t = np.asarray(alpha, dtype=float) * _INV_H
+    t += _OFFSET
+    fl = np.floor(t)
+    s = t - fl
+    k = fl.astype(np.intp)
+    if k.size and (k.min() < 0 or k.max() >= _N_GRID):  # slow path: outside [-pi, pi)
+        k = np.remainder(k, _N_GRID, out=k) if k.ndim else k % _N_GRID
+    return k, s
+
+
+def _cubic_values(c, s):
+    """(cl, cd) = c0 + s (c1 + s (c2 + s c3)) of cell rows ``c`` (..., 8) (cl c0..c3, cd c0..c3)."""
+    cl = c[..., 3] * s
+    cl += c[..., 2]
+    cl *= s
+    cl += c[..., 1]
+    cl *= s
+    cl += c[..., 0]
+    cd = c[..., 7] * s
+    cd += c[..., 6]
+    cd *= s
+    cd += c[..., 5]
+    cd *= s
+    cd += c[..., 4]
+    return cl, cd
+
+
+def _cubic_slopes(c, s):
+    """d/dalpha of :func:`_cubic_values`: (c1 + s (2 c2 + 3 s c3)) / h for cl and cd."""
+    dcl = (c[..., 1] + s * (2.0 * c[..., 2] + 3.0 * s * c[..., 3])) * _INV_H
+    dcd = (c[..., 5] + s * (2.0 * c[..., 6] + 3.0 * s * c[..., 7])) * _INV_H
+    return dcl, dcd
 
 
 class Polar:
@@ -183,51 +223,27 @@ class Polar:
         return cls(alpha_deg, cl, cd, **kw)
 
     def _cells(self, alpha):
-        """Cell rows (..., 8) and in-cell position s in [0, 1) for ``alpha`` [rad], any real.
-
-        t = (alpha + pi) / h, k = floor(t) taken modulo N (periodic wrap), s = t - floor(t).
-        NaN or infinite alpha gives NaN coefficients.
-        """
-        t = np.asarray(alpha, dtype=float) * _INV_H
-        t += _OFFSET
-        fl = np.floor(t)
-        s = t - fl
-        k = fl.astype(np.intp)
-        if k.size and (k.min() < 0 or k.max() >= _N_GRID):  # slow path: outside [-pi, pi)
-            k = np.remainder(k, _N_GRID, out=k) if k.ndim else k % _N_GRID
+        """Cell rows (..., 8) and in-cell position s for ``alpha`` [rad] (:func:`_cell_index`)."""
+        k, s = _cell_index(alpha)
         return self._coef.take(k, axis=0), s
 
-    def coefficients(self, alpha):
+    def coefficients(self, alpha, reynolds=None):
         """Section lift and drag coefficients (cl, cd) at angle of attack ``alpha`` [rad].
 
         ``alpha``: float or array of any shape, any real value (periodic, period 2 pi).
-        Returns two arrays of the shape of ``alpha``. C1 periodic PCHIP (module docstring).
+        ``reynolds`` is accepted for the interface of :class:`ReynoldsPolar` and ignored: this
+        polar holds one Reynolds number. Returns two arrays of the shape of ``alpha``. C1
+        periodic PCHIP (module docstring).
         """
-        c, s = self._cells(alpha)
-        cl = c[..., 3] * s
-        cl += c[..., 2]
-        cl *= s
-        cl += c[..., 1]
-        cl *= s
-        cl += c[..., 0]
-        cd = c[..., 7] * s
-        cd += c[..., 6]
-        cd *= s
-        cd += c[..., 5]
-        cd *= s
-        cd += c[..., 4]
-        return cl, cd
+        return _cubic_values(*self._cells(alpha))
 
-    def cl_cd_slopes(self, alpha):
+    def cl_cd_slopes(self, alpha, reynolds=None):
         """Derivatives (dcl/dalpha, dcd/dalpha) [1/rad] at ``alpha`` [rad], shape of alpha.
 
         d/dalpha of c0 + s (c1 + s (c2 + s c3)) with s = (alpha + pi)/h - k:
-        (c1 + s (2 c2 + 3 s c3)) / h.
+        (c1 + s (2 c2 + 3 s c3)) / h. ``reynolds`` is ignored (one Reynolds number).
         """
-        c, s = self._cells(alpha)
-        dcl = (c[..., 1] + s * (2.0 * c[..., 2] + 3.0 * s * c[..., 3])) * _INV_H
-        dcd = (c[..., 5] + s * (2.0 * c[..., 6] + 3.0 * s * c[..., 7])) * _INV_H
-        return dcl, dcd
+        return _cubic_slopes(*self._cells(alpha))
 
     def __repr__(self) -> str:
         return (
@@ -235,6 +251,134 @@ class Polar:
             f"alpha_deg=[{self.alpha_deg[0]:g}, {self.alpha_deg[-1]:g}], "
             f"aspect_ratio={self.aspect_ratio:g}, cd_max={self.cd_max:.4g})"
         )
+
+
+class ReynoldsPolar:
+    """Airfoil polar over (alpha, Re): one :class:`Polar` per Reynolds number, C1 in ln Re.
+
+    Each level is a complete :class:`Polar` of its own table (own Viterna extension to
+    +/-180 deg, own periodic PCHIP in alpha). Between levels, at x = ln Re, a cubic Hermite
+    interpolant per alpha:
+
+        y(alpha, x) = h00(t) y_j + h01(t) y_{j+1} + h_j (h10(t) m_j + h11(t) m_{j+1}),
+        t = (x - x_j) / h_j,  h_j = x_{j+1} - x_j,  x_j <= x < x_{j+1},
+
+    with node slopes m_i from the parabola through the neighbouring levels (Bessel slopes,
+    de Boor 1978), m_i = (h_i d_{i-1} + h_{i-1} d_i) / (h_{i-1} + h_i), d_i = (y_{i+1} - y_i)
+    / h_i, and m = 0 at the first and last level, where Re is clamped to the tabulated range
+    (constant beyond it). The slopes are linear in the level values, so y is a weighted sum
+    sum_k w_k(x) y_k(alpha): C1 in ln Re (C1 across the clamp, m = 0 there) and C1, 2 pi
+    periodic in alpha, and it reproduces each level exactly at its own Re. Two levels give a
+    smoothstep blend.
+
+    ``reynolds`` is the reference Re: the one :meth:`coefficients` uses when no local Re is
+    given (e.g. the OpenFOAM rotorDisk export, whose profiles hold one Re).
+    """
+
+    __slots__ = ("levels", "reynolds_levels", "reynolds", "name", "source", "metadata",
+                 "aspect_ratio", "_x", "_slope", "_coef")
+
+    def __init__(self, levels, *, reynolds: float, name: str = "table",
+                 source: str = "from_table", metadata: dict[str, str] | None = None):
+        levels = tuple(levels)
+        if len(levels) < 2:
+            raise ConfigError(f"a ReynoldsPolar needs at least 2 levels, got {len(levels)}")
+        re = np.array([p.reynolds for p in levels], dtype=float)
+        if not (np.all(np.isfinite(re)) and np.all(re > 0.0) and np.all(np.diff(re) > 0.0)):
+            raise ConfigError(f"level reynolds {re.tolist()}: must be positive and increasing")
+        if not re[0] <= float(reynolds) <= re[-1]:
+            raise ConfigError(f"reynolds = {reynolds!r} (reference) outside the levels' "
+                              f"range [{re[0]:g}, {re[-1]:g}]")
+        ar = {p.aspect_ratio for p in levels}
+        if len(ar) != 1:
+            raise ConfigError(f"levels have different aspect ratios {sorted(ar)}")
+        self.levels = levels
+        self.reynolds_levels = re
+        self.reynolds = float(reynolds)
+        self.name, self.source = str(name), str(source)
+        self.metadata = dict(metadata) if metadata is not None else {
+            "reynolds": f"{reynolds:g}", "source": self.source}
+        self.aspect_ratio = levels[0].aspect_ratio
+        self._x = np.log(re)
+        self._slope = bessel_slope_matrix(self._x)
+        self._coef = np.concatenate([p._coef for p in levels])  # (n_re N, 8), level-major
+        for arr in (self.reynolds_levels, self._x, self._slope, self._coef):
+            arr.setflags(write=False)
+
+    @property
+    def cd_max(self) -> float:
+        """Viterna Cd_max of the reference level (the nearest in ln Re)."""
+        return self.levels[int(np.argmin(np.abs(self._x - np.log(self.reynolds))))].cd_max
+
+    def weights(self, reynolds):
+        """Levels (4, ...) and their weights (4, ...) at ``reynolds`` (clamped): y(alpha, Re)
+        = sum_i w_i y_{level_i}(alpha); the weights sum to 1. See :func:`hermite_band`."""
+        x = np.log(np.clip(np.asarray(reynolds, dtype=float), self.reynolds_levels[0],
+                           self.reynolds_levels[-1]))
+        return hermite_band(self._x, self._slope, x)
+
+    def _levels_at(self, alpha, reynolds, cubic):
+        re = self.reynolds if reynolds is None else reynolds
+        alpha, re = np.broadcast_arrays(np.asarray(alpha, dtype=float),
+                                        np.asarray(re, dtype=float))
+        k, s = _cell_index(alpha)
+        level, w = self.weights(re)
+        rows = self._coef.take(level * _N_GRID + k, axis=0)  # (4, ..., 8)
+        y_cl, y_cd = cubic(rows, s)  # (4, ...) each
+        return (w * y_cl).sum(axis=0), (w * y_cd).sum(axis=0)
+
+    def coefficients(self, alpha, reynolds=None):
+        """Section (cl, cd) at ``alpha`` [rad] and Reynolds number ``reynolds`` [-].
+
+        ``alpha`` and ``reynolds`` broadcast together (any real alpha, periodic; Re clamped
+        to the tabulated range); ``reynolds`` None is the reference Re. Class docstring.
+        """
+        return self._levels_at(alpha, reynolds, _cubic_values)
+
+    def cl_cd_slopes(self, alpha, reynolds=None):
+        """(dcl/dalpha, dcd/dalpha) [1/rad] at fixed Re: the weighted level slopes."""
+        return self._levels_at(alpha, reynolds, _cubic_slopes)
+
+    def __repr__(self) -> str:
+        return (f"ReynoldsPolar(name={self.name!r}, reynolds={self.reynolds:g}, levels="
+                f"[{', '.join(f'{r:g}' for r in self.reynolds_levels)}])")
+
+
+def bessel_slope_matrix(x: np.ndarray) -> np.ndarray:
+    """Rows (a_i, b_i, c_i), shape (n, 3), of the Bessel (three-point parabola) node slopes
+    m_i = a_i y_{i-1} + b_i y_i + c_i y_{i+1} at the increasing nodes ``x``; zero at the first
+    and last node (clamped ends). See :class:`ReynoldsPolar`."""
+    n = x.size
+    h = np.diff(x)
+    abc = np.zeros((n, 3))
+    h0, h1 = h[:-1], h[1:]
+    abc[1:-1, 0] = -h1 / (h0 * (h0 + h1))
+    abc[1:-1, 2] = h0 / (h1 * (h0 + h1))
+    abc[1:-1, 1] = -(abc[1:-1, 0] + abc[1:-1, 2])
+    return abc
+
+
+def hermite_band(xn: np.ndarray, abc: np.ndarray, x):
+    """Node indices (4, ...) = j-1 .. j+2 (clipped) and weights (4, ...) of the cubic Hermite
+    interpolant on nodes ``xn`` with slopes from ``abc`` (:func:`bessel_slope_matrix`), at
+    ``x`` in [xn[0], xn[-1]], x_j <= x < x_{j+1}:
+
+        y = h00 y_j + h01 y_{j+1} + h_j (h10 m_j + h11 m_{j+1}),   m from ``abc``,
+        h00 = 2t^3 - 3t^2 + 1, h01 = 3t^2 - 2t^3, h10 = t^3 - 2t^2 + t, h11 = t^3 - t^2.
+    """
+    x = np.asarray(x, dtype=float)
+    n = xn.size
+    j = np.clip(np.searchsorted(xn, x, side="right") - 1, 0, n - 2)
+    hj = xn[j + 1] - xn[j]
+    t = (x - xn[j]) / hj
+    t2, t3 = t * t, t * t * t
+    h00, h01 = 2.0 * t3 - 3.0 * t2 + 1.0, 3.0 * t2 - 2.0 * t3
+    h10, h11 = (t3 - 2.0 * t2 + t) * hj, (t3 - t2) * hj
+    a0, b0, c0 = np.moveaxis(abc[j], -1, 0)
+    a1, b1, c1 = np.moveaxis(abc[j + 1], -1, 0)
+    w = np.stack([h10 * a0, h00 + h10 * b0 + h11 * a1, h01 + h10 * c0 + h11 * b1, h11 * c1])
+    level = np.clip(j + np.arange(-1, 3).reshape((4,) + (1,) * j.ndim), 0, n - 1)
+    return level, w
 
 
 def _as_vector(x, field: str) -> np.ndarray:
@@ -266,14 +410,32 @@ def _is_bare_name(ref) -> bool:
     return bool(ref) and not ref.endswith(".csv") and "/" not in ref and "\\" not in ref
 
 
-def load_polar(ref: str | Path, aspect_ratio: float, base_dir: Path | None = None) -> Polar:
+def load_polar(ref: str | Path, aspect_ratio: float,
+               base_dir: Path | None = None) -> Polar | ReynoldsPolar:
     """Load a CSV polar and extend it (Viterna, Cd_max = 1.11 + 0.018 ``aspect_ratio``).
 
     ``ref``: a bare name such as ``"d1a_blended"`` selects the bundled
     ``ductuav/data/polars/<name>.csv``; anything else is a path, relative paths resolved
     against ``base_dir`` (default: the current directory). A missing file raises ConfigError
-    naming the path and listing the bundled names.
+    naming the path and listing the bundled names. A file with a ``reynolds`` column gives a
+    :class:`ReynoldsPolar` (each Reynolds number extended on its own), any other a
+    :class:`Polar`.
     """
+    path, parsed = _read_polar_file(ref, base_dir)
+    try:
+        levels = [Polar.from_table(t.alpha_deg, t.cl, t.cd, aspect_ratio=aspect_ratio,
+                                   reynolds=t.reynolds, source=t.source, name=path.stem,
+                                   metadata=t.metadata, cm=t.cm) for t in parsed.blocks]
+        if not parsed.multi_re:
+            return levels[0]
+        return ReynoldsPolar(levels, reynolds=parsed.reynolds, name=path.stem,
+                             source=parsed.source, metadata=parsed.metadata)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def _read_polar_file(ref, base_dir) -> tuple[Path, PolarFile]:
+    """The path a polar reference names (bundled name or file) and its parsed content."""
     if _is_bare_name(ref):
         with resources.as_file(_bundled_dir() / f"{ref}.csv") as p:
             path = Path(p)
@@ -282,28 +444,13 @@ def load_polar(ref: str | Path, aspect_ratio: float, base_dir: Path | None = Non
                     f"polar '{ref}': no bundled file {path}; bundled polars: "
                     f"{', '.join(bundled_polar_names()) or '(none)'}"
                 )
-            table = read_polar_csv(path)
-    else:
-        path = Path(ref)
-        if not path.is_absolute() and base_dir is not None:
-            path = Path(base_dir) / path
-        if not path.is_file():
-            raise ConfigError(
-                f"polar file {path} not found; bundled polars (use the bare name): "
-                f"{', '.join(bundled_polar_names()) or '(none)'}"
-            )
-        table = read_polar_csv(path)
-    try:
-        return Polar.from_table(
-            table.alpha_deg,
-            table.cl,
-            table.cd,
-            aspect_ratio=aspect_ratio,
-            reynolds=table.reynolds,
-            source=table.source,
-            name=path.stem,
-            metadata=table.metadata,
-            cm=table.cm,
+            return path, read_polar_csv(path)
+    path = Path(ref)
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    if not path.is_file():
+        raise ConfigError(
+            f"polar file {path} not found; bundled polars (use the bare name): "
+            f"{', '.join(bundled_polar_names()) or '(none)'}"
         )
-    except ConfigError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
+    return path, read_polar_csv(path)

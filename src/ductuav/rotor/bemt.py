@@ -18,6 +18,12 @@ smooth on (0, pi), -> -inf as phi -> 0+ for a lifting blade and > 0 at phi = pi 
 first sign change on (0, pi/2] is the physical root (hover needs no special branch).
 Then U_T = Omega r cos phi / (cos phi + sigma' F c_t / (4 sin phi)) (U_T = Omega r without
 swirl) and U_P = U_T tan phi.
+
+The section Reynolds number in R(phi) is Re = W_0 c / nu with W_0 = Omega r / cos phi, the
+relative speed at this phi without swirl (exact without swirl; with swirl the true W is
+smaller by the factor 1 - a', a few per cent), so R stays a function of phi alone and the
+bracket holds (CCBlade likewise reads the polar at a Reynolds number that ignores part of the
+induction).
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConvergenceError
+from .bet import NU_AIR
 from .disk import DiskGrid
 from .tiploss import loss_factor
 
@@ -46,6 +53,7 @@ class BEMTResult:
     v_i: np.ndarray       # induced axial velocity U_P - V [m/s]
     v_swirl: np.ndarray   # induced swirl Omega r - U_T [m/s], along the blade motion
     F: np.ndarray
+    Re: np.ndarray        # section Reynolds number W_0 c / nu of the residual [-]
     cl: np.ndarray
     cd: np.ndarray
     dT: np.ndarray        # annulus thrust [N]
@@ -61,10 +69,11 @@ class BEMTResult:
 
 
 def bemt_residual(phi, r, chord, theta, polar, blades, radius, hub_radius, omega, V, *,
-                  tip_loss, hub_loss, swirl, tip_gap, gap_full):
-    """R(phi) of the module docstring (vectorised over annuli); returns R, cl, cd, F."""
+                  tip_loss, hub_loss, swirl, tip_gap, gap_full, nu=NU_AIR):
+    """R(phi) of the module docstring (vectorised over annuli); returns R, cl, cd, F, Re."""
     sphi, cphi = np.sin(phi), np.cos(phi)
-    cl, cd = polar.coefficients(theta - phi)
+    Re = omega * r * chord / (nu * cphi)
+    cl, cd = polar.coefficients(theta - phi, Re)
     F = loss_factor(r, phi, radius, hub_radius, blades, tip=tip_loss, hub=hub_loss,
                     gap=tip_gap, gap_full=gap_full)
     sig = blades * chord / (2.0 * np.pi * r)
@@ -73,13 +82,13 @@ def bemt_residual(phi, r, chord, theta, polar, blades, radius, hub_radius, omega
     ct = cl * sphi + cd * cphi
     extra = lam * ct if swirl else 0.0
     R = sphi - lam * cphi - sig * F / (4.0 * sphi) * (cn + extra)
-    return R, cl, cd, F
+    return R, cl, cd, F, Re
 
 
 def solve_bemt(rotor, grid: DiskGrid, omega: float, V: float = 0.0, *, rho: float = 1.225,
                tip_loss: bool = True, hub_loss: bool = False, swirl: bool = False,
                tip_gap: float | None = None, tol: float = 1e-11,
-               max_iter: int = 100) -> BEMTResult:
+               max_iter: int = 100, nu: float = NU_AIR) -> BEMTResult:
     """Hover or axial-climb BEMT on the annuli of ``grid`` (omega [rad/s], V [m/s] >= 0).
 
     Raises :class:`ConvergenceError` (carrying the partial result) when an annulus has no
@@ -95,7 +104,7 @@ def solve_bemt(rotor, grid: DiskGrid, omega: float, V: float = 0.0, *, rho: floa
     args = (r, chord, theta, rotor.polar, rotor.blades, rotor.radius, rotor.hub_radius,
             omega, V)
     kw = dict(tip_loss=tip_loss, hub_loss=hub_loss, swirl=swirl, tip_gap=tip_gap,
-              gap_full=rotor.tip_gap_full)
+              gap_full=rotor.tip_gap_full, nu=nu)
 
     def residual(phi):
         return bemt_residual(phi, *args, **kw)[0]
@@ -125,7 +134,7 @@ def solve_bemt(rotor, grid: DiskGrid, omega: float, V: float = 0.0, *, rho: floa
         if np.all(np.abs(fc) < tol):
             break
     phi = c
-    R, cl, cd, F = bemt_residual(phi, *args, **kw)
+    R, cl, cd, F, Re = bemt_residual(phi, *args, **kw)
     sphi, cphi = np.sin(phi), np.cos(phi)
     sig = rotor.blades * chord / (2.0 * np.pi * r)
     ct = cl * sphi + cd * cphi
@@ -136,7 +145,7 @@ def solve_bemt(rotor, grid: DiskGrid, omega: float, V: float = 0.0, *, rho: floa
     W2 = U_T**2 + U_P**2
     q = 0.5 * rho * W2 * rotor.blades * chord * dr * F
     dT, dQ = q * cn, q * ct * r
-    res = BEMTResult(r, dr, phi, theta - phi, U_P, U_T, U_P - V, omega * r - U_T, F, cl, cd,
+    res = BEMTResult(r, dr, phi, theta - phi, U_P, U_T, U_P - V, omega * r - U_T, F, Re, cl, cd,
                      dT, dQ, float(dT.sum()), float(dQ.sum()), float(omega * dQ.sum()),
                      float(omega), float(V), float(np.max(np.abs(R))), it,
                      bool(np.max(np.abs(R)) < tol))

@@ -9,6 +9,7 @@ element *excluding* blade rotation:
     W   = sqrt(U_T^2 + U_P^2)
     phi = atan2(U_P, U_T)               quadrant-safe inflow angle               (4.10)
     alpha = theta - phi                                                          (4.11)
+    Re  = W c / nu                      section Reynolds number: the polar's second argument
     dL, dD = 1/2 rho W^2 c (cl, cd) dr                                           (4.12a,b)
     dT  = N_b F (dL cos phi - dD sin phi) dpsi / 2 pi     thrust, along -z_h     (4.14a)
     dFt = N_b F (dL sin phi + dD cos phi) dpsi / 2 pi     opposes blade motion   (4.14b)
@@ -28,6 +29,8 @@ import numpy as np
 
 from .disk import DiskGrid, hub_to_body
 from .tiploss import loss_factor
+
+NU_AIR = 1.5e-5  # kinematic viscosity of air [m^2/s] (about 20 deg C), the flow solver's default
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +61,7 @@ class BETResult:
     phi: np.ndarray
     alpha: np.ndarray
     W: np.ndarray
+    Re: np.ndarray
     cl: np.ndarray
     cd: np.ndarray
     F: np.ndarray
@@ -91,12 +95,13 @@ class BETResult:
 
 def solve_bet(disk: BladeDisk, omega, spin, u_h, *, rho: float = 1.225, tilt=0.0,
               tip_loss: bool = False, tip_gap: float | None = None,
-              radial_drag: bool = False) -> BETResult:
+              radial_drag: bool = False, nu: float = NU_AIR) -> BETResult:
     """BET loads for air velocity ``u_h`` (..., nr, npsi, 3) [m/s, hub axes].
 
     omega [rad/s] and spin (+1 cw / -1 ccw seen from above) and tilt [rad] are scalars or
-    arrays over the leading (fan) axes. ``tip_gap`` (clearance / R) blends the tip loss
-    towards 1 for a ducted rotor (:func:`ductuav.rotor.tiploss.tip_gap_blend`).
+    arrays over the leading (fan) axes. ``nu`` [m^2/s] sets the section Reynolds number
+    W c / nu at which a Reynolds-dependent polar is read. ``tip_gap`` (clearance / R) blends
+    the tip loss towards 1 for a ducted rotor (:func:`ductuav.rotor.tiploss.tip_gap_blend`).
     """
     rotor, g = disk.rotor, disk.grid
     u_h = np.asarray(u_h, dtype=float)
@@ -114,7 +119,9 @@ def solve_bet(disk: BladeDisk, omega, spin, u_h, *, rho: float = 1.225, tilt=0.0
     phi = np.arctan2(U_P, U_T)
     alpha = disk.theta[:, None] - phi
     W2 = U_T * U_T + U_P * U_P
-    cl, cd = rotor.polar.coefficients(alpha)
+    W = np.sqrt(W2)
+    Re = W * disk.chord[:, None] / nu
+    cl, cd = rotor.polar.coefficients(alpha, Re)
     F = loss_factor(r, phi, rotor.radius, rotor.hub_radius, rotor.blades, tip=tip_loss,
                     gap=tip_gap, gap_full=rotor.tip_gap_full) if tip_loss else np.ones_like(phi)
     q = (0.5 * rho * rotor.blades / g.npsi) * (disk.chord * g.dr)[:, None] * F
@@ -136,7 +143,7 @@ def solve_bet(disk: BladeDisk, omega, spin, u_h, *, rho: float = 1.225, tilt=0.0
     R_hb = _rotations(tilt, lead)
     force_b = np.einsum("...ij,...j->...i", R_hb, force_h)
     moment_b = np.einsum("...ij,...j->...i", R_hb, moment_h)
-    return BETResult(U_T, U_P, U_R, phi, alpha, np.sqrt(W2), cl, cd, F, dT, dFt, dFr,
+    return BETResult(U_T, U_P, U_R, phi, alpha, W, Re, cl, cd, F, dT, dFt, dFr,
                      force_h, moment_h, force_b, moment_b, thrust, torque, power)
 
 
