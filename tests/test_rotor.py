@@ -218,3 +218,45 @@ def test_propeller_coefficients_are_physical(d1a):
     assert all(0 < p.eta < 0.9 for p in pts)
     two = propeller_point(d1a.rotor, 6000, blades=2)
     assert two.thrust < hover.thrust
+
+
+def test_spanwise_loads_integrate_to_the_totals(d1a):
+    from ductuav.rotor.bet import NU_AIR
+    from ductuav.rotor.propeller import SPEED_OF_SOUND
+
+    pt = propeller_point(d1a.rotor, 6000, 5.0, spanwise=True)
+    st = pt.stations
+    g = disk_grid(d1a.rotor.hub_radius, d1a.rotor.radius)
+    assert np.sum(st["dT_dr"] * g.dr) == pytest.approx(pt.thrust, rel=1e-12)
+    assert np.sum(st["dQ_dr"] * g.dr) == pytest.approx(pt.torque, rel=1e-12)
+    tip_speed = 6000 * np.pi / 30 * g.r[-1]
+    assert st["Mach"][-1] == pytest.approx(tip_speed / SPEED_OF_SOUND, rel=0.02)
+    # Re of the residual: W_0 c / nu, W_0 = Omega r / cos phi
+    phi = d1a.rotor.pitch_at(g.r) - st["alpha"]
+    W0 = 6000 * np.pi / 30 * g.r / np.cos(phi)
+    np.testing.assert_allclose(st["Re"], W0 * d1a.rotor.chord_at(g.r) / NU_AIR, rtol=1e-12)
+    assert pt.stations is not None and "stations" in pt.to_json()
+    assert "stations" not in propeller_point(d1a.rotor, 6000).to_json()
+
+
+def test_rotor_and_propeller_cli_write_stations_and_rpm_by_j(tmp_path):
+    import csv
+    from pathlib import Path
+
+    from ductuav.cli import main
+
+    main(["rotor", "--rpm", "6000", "--csv", str(tmp_path / "st.csv")])
+    rows = list(csv.DictReader((tmp_path / "st.csv").open()))
+    assert len(rows) == 16 and {"r_m", "dT_dr_N_per_m", "Re", "Mach", "alpha_deg"} <= set(rows[0])
+    for polar, same in (("d1a_blended", True), ("goe527_multi_re", False)):
+        vfile = tmp_path / f"{polar}.toml"
+        vfile.write_text(Path(load_vehicle().source).read_text().replace(
+            'polar = "d1a_blended"', f'polar = "{polar}"'))
+        out = tmp_path / f"{polar}.csv"
+        main(["propeller", "--vehicle", str(vfile), "--rpm-sweep", "4000:8000:4000", "--j",
+              "0:0.4:0.2", "--csv", str(out)])
+        pts = list(csv.DictReader(out.open()))
+        assert [float(p["rpm"]) for p in pts] == [4000.0] * 3 + [8000.0] * 3
+        ct = np.array([float(p["CT"]) for p in pts]).reshape(2, 3)
+        # one Re: CT(J) does not depend on RPM; the local Re makes it do so
+        assert np.allclose(ct[0], ct[1], rtol=1e-9) == same

@@ -24,30 +24,54 @@ def _rotor_of(args):
     return load_vehicle(args.vehicle).rotor
 
 
+def _write_records_csv(path, records: list[dict]) -> None:
+    import csv
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(records[0]))
+        w.writeheader()
+        w.writerows(records)
+
+
 def cmd_rotor(args) -> int:
     from .rotor.propeller import propeller_point
     rotor = _rotor_of(args)
     pt = propeller_point(rotor, args.rpm, args.speed, blades=args.blades,
-                         tip_loss=args.tip_loss, tip_gap=args.tip_gap, swirl=not args.no_swirl)
+                         tip_loss=args.tip_loss, tip_gap=args.tip_gap, swirl=not args.no_swirl,
+                         spanwise=args.spanwise or bool(args.csv))
+    out = pt.to_json()
+    if args.csv:
+        _write_records_csv(args.csv, out["stations"])
+    if not args.spanwise:
+        out.pop("stations", None)
     if args.json:
-        print(dumps_json(pt.to_json()))
-    else:
-        for k, v in pt.to_json().items():
-            print(f"{k:>14s}  {v}")
+        print(dumps_json(out))
+        return 0
+    stations = out.pop("stations", [])
+    for k, v in out.items():
+        print(f"{k:>14s}  {v}")
+    if stations:
+        print("  ".join(f"{k:>14s}" for k in stations[0]))
+        for row in stations:
+            print("  ".join(f"{v:14.5g}" for v in row.values()))
     return 0
 
 
 def cmd_propeller(args) -> int:
     from .rotor.propeller import propeller_sweep
     rotor = _rotor_of(args)
-    pts = propeller_sweep(rotor, args.rpm, args.j, blades=args.blades, tip_loss=args.tip_loss,
+    rpm = args.rpm if args.rpm_sweep is None else args.rpm_sweep
+    pts = propeller_sweep(rotor, rpm, args.j, blades=args.blades, tip_loss=args.tip_loss,
                           tip_gap=args.tip_gap)
+    if args.csv:
+        _write_records_csv(args.csv, [p.to_json() for p in pts])
     if args.json:
         print(dumps_json([p.to_json() for p in pts]))
         return 0
-    print(f"{'J':>6s} {'CT':>8s} {'CP':>8s} {'eta':>6s} {'thrust_N':>9s} {'power_W':>8s}")
+    print(f"{'rpm':>7s} {'J':>6s} {'CT':>8s} {'CP':>8s} {'eta':>6s} {'thrust_N':>9s} "
+          f"{'power_W':>8s}")
     for p in pts:
-        print(f"{p.J:6.3f} {p.CT:8.4f} {p.CP:8.4f} {p.eta:6.3f} {p.thrust:9.3f} {p.power:8.2f}")
+        print(f"{p.rpm:7.0f} {p.J:6.3f} {p.CT:8.4f} {p.CP:8.4f} {p.eta:6.3f} {p.thrust:9.3f} "
+              f"{p.power:8.2f}")
     return 0
 
 
@@ -116,12 +140,18 @@ def build_parser() -> argparse.ArgumentParser:
     rotor_opts(sp)
     sp.add_argument("--speed", type=finite_float(0.0, 200.0), default=0.0, help="axial speed [m/s]")
     sp.add_argument("--no-swirl", action="store_true")
+    sp.add_argument("--spanwise", action="store_true",
+                    help="add the per-station loads (dT/dr, dQ/dr, alpha, Re, Mach) to the output")
+    sp.add_argument("--csv", help="write the per-station loads to this CSV file")
     sp.set_defaults(func=cmd_rotor)
 
     sp = sub.add_parser("propeller", help="CT, CP, eta vs advance ratio J")
     rotor_opts(sp)
     sp.add_argument("--j", type=float_range, default=float_range("0:1.0:0.1"),
                     help="START:STOP:STEP")
+    sp.add_argument("--rpm-sweep", type=float_range, metavar="START:STOP:STEP",
+                    help="several RPM in one call (replaces --rpm): every RPM x J point")
+    sp.add_argument("--csv", help="write the points to this CSV file")
     sp.set_defaults(func=cmd_propeller)
 
     sp = sub.add_parser("polar", help="generate a polar CSV with NeuralFoil (extra 'polars')")

@@ -2,6 +2,8 @@
 
 Propeller coefficients (n = rev/s, D = 2R):  J = V / (n D),  CT = T / (rho n^2 D^4),
 CP = P / (rho n^3 D^5),  eta = J CT / CP,  hover figure of merit FM = T^1.5 / (sqrt(2 rho A) P).
+Spanwise loads per annulus: dT/dr, dQ/dr, alpha, Re (the BEMT's, W_0 c / nu) and
+Mach = W / a with W = sqrt(U_P^2 + U_T^2).
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import numpy as np
 from .bemt import BEMTResult, solve_bemt
 from .bet import BETResult, BladeDisk, solve_bet
 from .disk import disk_grid
+
+SPEED_OF_SOUND = 340.3  # [m/s], ISA sea level (the rho = 1.225 kg/m^3 atmosphere)
 
 
 @dataclass(frozen=True)
@@ -32,6 +36,7 @@ class PropellerPoint:
     iterations: int
     residual: float
     bet_thrust: float
+    stations: dict | None = None  # spanwise_loads(), when asked for
 
     def to_json(self) -> dict:
         out = {"rpm": self.rpm, "speed_m_s": self.speed, "thrust_N": self.thrust,
@@ -39,8 +44,31 @@ class PropellerPoint:
                "CP": self.CP, "eta": self.eta, "FM": self.FM, "converged": self.converged,
                "iterations": self.iterations, "residual": self.residual,
                "bet_thrust_N": self.bet_thrust}
-        return {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
-                for k, v in out.items()}
+        out = {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+               for k, v in out.items()}
+        if self.stations is not None:
+            out["stations"] = stations_json(self.stations)
+        return out
+
+
+def spanwise_loads(bemt: BEMTResult) -> dict[str, np.ndarray]:
+    """Per annulus, SI: r [m], dT_dr [N/m], dQ_dr [N m/m], alpha [rad], Re [-] (the BEMT's
+    W_0 c / nu), Mach [-] = W / SPEED_OF_SOUND, cl, cd and the loss factor F."""
+    W = np.hypot(bemt.U_P, bemt.U_T)
+    return {"r": bemt.r, "dT_dr": bemt.dT / bemt.dr, "dQ_dr": bemt.dQ / bemt.dr,
+            "alpha": bemt.alpha, "Re": bemt.Re, "Mach": W / SPEED_OF_SOUND, "cl": bemt.cl,
+            "cd": bemt.cd, "F": bemt.F}
+
+
+def stations_json(stations: dict[str, np.ndarray]) -> list[dict]:
+    """The edge form of :func:`spanwise_loads`: one record per station, units in the keys,
+    alpha in degrees."""
+    names = {"r": "r_m", "dT_dr": "dT_dr_N_per_m", "dQ_dr": "dQ_dr_Nm_per_m",
+             "alpha": "alpha_deg"}
+    cols = {names.get(k, k): (np.degrees(v) if k == "alpha" else np.asarray(v))
+            for k, v in stations.items()}
+    return [dict(zip(cols, map(float, row), strict=True)) for row in zip(*cols.values(),
+                                                                          strict=True)]
 
 
 def with_blades(rotor, blades: int | None):
@@ -73,9 +101,10 @@ def bet_with_bemt_inflow(disk: BladeDisk, omega: float, V: float = 0.0, *, spin:
 
 def propeller_point(rotor, rpm: float, V: float = 0.0, *, blades: int | None = None,
                     rho: float = 1.225, tip_loss: bool = True, swirl: bool = True,
-                    tip_gap: float | None = None, nr: int = 16, npsi: int = 128
-                    ) -> PropellerPoint:
-    """BEMT of an isolated propeller at ``rpm`` and axial speed V (plus BET on its inflow)."""
+                    tip_gap: float | None = None, nr: int = 16, npsi: int = 128,
+                    spanwise: bool = False) -> PropellerPoint:
+    """BEMT of an isolated propeller at ``rpm`` and axial speed V (plus BET on its inflow);
+    ``spanwise`` attaches :func:`spanwise_loads` as ``stations``."""
     rotor = with_blades(rotor, blades)
     disk = BladeDisk.build(rotor, disk_grid(rotor.hub_radius, rotor.radius, nr, npsi))
     omega = rpm * np.pi / 30.0
@@ -90,10 +119,11 @@ def propeller_point(rotor, rpm: float, V: float = 0.0, *, blades: int | None = N
           if V == 0 and bemt.power > 0 else float("nan"))
     return PropellerPoint(float(rpm), float(V), bemt.thrust, bemt.torque, bemt.power, J, CT,
                           CP, eta, FM, bemt.converged, bemt.iterations, bemt.residual,
-                          float(bet.thrust))
+                          float(bet.thrust), spanwise_loads(bemt) if spanwise else None)
 
 
-def propeller_sweep(rotor, rpm: float, J: np.ndarray, **kw) -> list[PropellerPoint]:
-    """Coefficients vs advance ratio J at fixed rpm."""
+def propeller_sweep(rotor, rpm, J: np.ndarray, **kw) -> list[PropellerPoint]:
+    """Coefficients vs advance ratio J at one rpm or each of several (RPM-major order)."""
     D = 2.0 * rotor.radius
-    return [propeller_point(rotor, rpm, float(j) * rpm / 60.0 * D, **kw) for j in J]
+    return [propeller_point(rotor, float(n), float(j) * float(n) / 60.0 * D, **kw)
+            for n in np.atleast_1d(rpm) for j in J]
