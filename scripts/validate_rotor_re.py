@@ -103,12 +103,13 @@ def plot_open(path: Path, rows: list[dict], polars) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for name in map(label, polars):
+    for k, name in enumerate(map(label, polars)):
         for rpm, ls in zip(OPEN_RPM, ("--", "-"), strict=True):
             sel = [r for r in rows if r["polar"] == name and r["rpm"] == rpm]
             J = [r["J"] for r in sel]
             for ax, key in zip(axes, ("CT", "CP"), strict=True):
-                ax.plot(J, [r[key] for r in sel], ls, label=f"{name} {rpm:.0f} RPM")
+                ax.plot(J, [r[key] for r in sel], ls, color=f"C{k}",
+                        label=f"{name} {rpm:.0f} RPM")
     for ax, key in zip(axes, ("CT", "CP"), strict=True):
         ax.set_xlabel("J = V / (n D)")
         ax.set_ylabel(key)
