@@ -289,6 +289,16 @@ def test_diverged_warm_start_is_retried_cold(vehicle, tmp_path):
     assert t.n_updates[1, 1].tolist() == [3, 3]        # others warm
 
 
+def test_reynolds_dependent_polar_is_refused(vehicle, tmp_path):
+    import dataclasses
+
+    from ductuav.airfoil import load_polar
+    rotor = dataclasses.replace(vehicle.rotor, polar=load_polar("goe527_multi_re", 6.0))
+    with pytest.raises(ConfigError, match="goe527_multi_re' depends on the Reynolds number"):
+        build_table(dataclasses.replace(vehicle, rotor=rotor), "tiny", tmp_path / "t.nc",
+                    case_fn=synthetic_case, progress=False)
+
+
 def test_uniform_rotor_model_is_refused(vehicle, tmp_path):
     with pytest.raises(ConfigError, match="uniform"):
         build_table(vehicle, "tiny", tmp_path / "u.nc", case_fn=synthetic_case,

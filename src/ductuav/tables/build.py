@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..airfoil import ReynoldsPolar
 from ..errors import ConfigError, ConvergenceError
 from .spec import TableSpec, load_spec
 from .store import (
@@ -450,6 +451,10 @@ def build_table(vehicle, spec, out_path, *, case_fn=None, workers: int = 1, sche
     if tuple(f.name for f in vehicle.fans) != FAN_NAMES:
         raise ConfigError(f"{vehicle.source}: the aero table needs fans named "
                           f"{list(FAN_NAMES)}, got {[f.name for f in vehicle.fans]}")
+    if isinstance(vehicle.rotor.polar, ReynoldsPolar):
+        raise ConfigError(f"{vehicle.source}: rotor.polar '{vehicle.rotor.polar.name}' depends "
+                          "on the Reynolds number, so the loads do not scale with "
+                          "(Omega_f R)^2 from one reference RPM; aero tables need a one-Re polar")
     if not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"workers = {workers!r} must be an integer >= 1")
     if not out.parent.is_dir():
