@@ -6,12 +6,14 @@ Targets (issue 2): BET 2 fans x 16 x 128 <= 1 ms; BEMT per operating point <= 2 
 """
 
 import argparse
+import dataclasses
 import os
 import platform
 
 import numpy as np
 from _timing import median_s
 
+from ductuav.airfoil import load_polar
 from ductuav.rotor.bemt import solve_bemt
 from ductuav.rotor.bet import BladeDisk, solve_bet
 from ductuav.rotor.disk import disk_grid
@@ -40,6 +42,12 @@ def main():
     bet_tl = median_ms(lambda: solve_bet(disk, omega, spin, u, tip_loss=True), n)
     bemt = median_ms(lambda: solve_bemt(rotor, g, 628.0, 0.0, tip_loss=True), n)
     bemt_v = median_ms(lambda: solve_bemt(rotor, g, 628.0, 15.0, tip_loss=True, swirl=True), n)
+    multi = dataclasses.replace(rotor, polar=load_polar("goe527_multi_re", rotor.aspect_ratio))
+    re = rng.uniform(2e4, 3e5, alpha.size)
+    base_re = median_ms(lambda: multi.polar.coefficients(alpha, re), n)
+    disk_re = BladeDisk.build(multi, g)
+    bet_re = median_ms(lambda: solve_bet(disk_re, omega, spin, u), n)
+    bemt_re = median_ms(lambda: solve_bemt(multi, g, 628.0, 0.0, tip_loss=True), n)
     print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cores,"
           f" python {platform.python_version()}, numpy {np.__version__}; median of {n}")
     print(f"polar lookup, 4096 points (baseline)   {base:7.3f} ms   1.0x")
@@ -49,6 +57,9 @@ def main():
     print(f"BEMT hover, 16 annuli, tip loss        {bemt:7.3f} ms  {bemt / base:5.1f}x   "
           f"(target <= 2 ms)")
     print(f"BEMT 15 m/s climb, tip loss, swirl     {bemt_v:7.3f} ms  {bemt_v / base:5.1f}x")
+    print(f"multi-Re polar lookup (14 Re), 4096    {base_re:7.3f} ms  {base_re / base:5.1f}x")
+    print(f"BET 2 fans x 16 x 128, multi-Re polar  {bet_re:7.3f} ms  {bet_re / base:5.1f}x")
+    print(f"BEMT hover, tip loss, multi-Re polar   {bemt_re:7.3f} ms  {bemt_re / base:5.1f}x")
 
 
 if __name__ == "__main__":

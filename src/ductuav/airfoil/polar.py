@@ -83,21 +83,20 @@ def _cell_index(alpha):
     return k, s
 
 
+def _horner(c, s, o):
+    """c_o + s (c_{o+1} + s (c_{o+2} + s c_{o+3})) over the last axis of ``c``, in place."""
+    y = c[..., o + 3] * s
+    y += c[..., o + 2]
+    y *= s
+    y += c[..., o + 1]
+    y *= s
+    y += c[..., o]
+    return y
+
+
 def _cubic_values(c, s):
-    """(cl, cd) = c0 + s (c1 + s (c2 + s c3)) of cell rows ``c`` (..., 8) (cl c0..c3, cd c0..c3)."""
-    cl = c[..., 3] * s
-    cl += c[..., 2]
-    cl *= s
-    cl += c[..., 1]
-    cl *= s
-    cl += c[..., 0]
-    cd = c[..., 7] * s
-    cd += c[..., 6]
-    cd *= s
-    cd += c[..., 5]
-    cd *= s
-    cd += c[..., 4]
-    return cl, cd
+    """(cl, cd) of cell rows ``c`` (..., 8) (cl c0..c3, cd c0..c3) at in-cell position s."""
+    return _horner(c, s, 0), _horner(c, s, 4)
 
 
 def _cubic_slopes(c, s):
@@ -276,7 +275,7 @@ class ReynoldsPolar:
     """
 
     __slots__ = ("levels", "reynolds_levels", "reynolds", "name", "source", "metadata",
-                 "aspect_ratio", "_x", "_slope", "_coef")
+                 "aspect_ratio", "_x", "_slope", "_coef", "_n")
 
     def __init__(self, levels, *, reynolds: float, name: str = "table",
                  source: str = "from_table", metadata: dict[str, str] | None = None):
@@ -301,7 +300,9 @@ class ReynoldsPolar:
         self.aspect_ratio = levels[0].aspect_ratio
         self._x = np.log(re)
         self._slope = bessel_slope_matrix(self._x)
-        self._coef = np.concatenate([p._coef for p in levels])  # (n_re N, 8), level-major
+        # (N n_re, 8), cell-major: the levels of one alpha cell are adjacent in memory
+        self._coef = np.stack([p._coef for p in levels], axis=1).reshape(-1, 8)
+        self._n = len(levels)
         for arr in (self.reynolds_levels, self._x, self._slope, self._coef):
             arr.setflags(write=False)
 
@@ -323,7 +324,7 @@ class ReynoldsPolar:
                                         np.asarray(re, dtype=float))
         k, s = _cell_index(alpha)
         level, w = self.weights(re)
-        rows = self._coef.take(level * _N_GRID + k, axis=0)  # (4, ..., 8)
+        rows = self._coef.take(k * self._n + level, axis=0)  # (4, ..., 8)
         y_cl, y_cd = cubic(rows, s)  # (4, ...) each
         return (w * y_cl).sum(axis=0), (w * y_cd).sum(axis=0)
 
