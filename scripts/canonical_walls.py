@@ -6,6 +6,7 @@ flow and at incidence, a flat plate at 5 deg, against independent predictions.
 
 Cases (10 m/s, free air, no fan; --cases picks some by name):
   ring-axial, ring-8.7   the vehicle's duct ring (24 mm wall, 12 mm lips), axial / 8.7 deg
+  ring-sharp-8.7         the same ring with the vehicle's sharp exit edge, 8.7 deg
   thin-axial, thin-4.4, thin-8.7   the same ring 4 mm thin (mid-wall D = 0.267 m, c = 0.10 m)
   plate-5                2-D plate, c = 0.10 m, 2 mm, grid-aligned, the stream at 5 deg
 Per case: two flow-through times, then the mean over 0.5 more. Ring: mass flow through the
@@ -34,8 +35,9 @@ from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.flow.walls import WALL_MODELS
 
 D, C = 0.267, 0.10
-CASES = {"ring-axial": (0.024, 0.0), "ring-8.7": (0.024, 8.7), "thin-axial": (0.004, 0.0),
-         "thin-4.4": (0.004, 4.4), "thin-8.7": (0.004, 8.7), "plate-5": (0.002, 5.0)}
+CASES = {"ring-axial": (0.024, 0.0), "ring-8.7": (0.024, 8.7), "ring-sharp-8.7": (0.024, 8.7),
+         "thin-axial": (0.004, 0.0), "thin-4.4": (0.004, 4.4), "thin-8.7": (0.004, 8.7),
+         "plate-5": (0.002, 5.0)}
 
 
 def verdicts(name, r, refs):
@@ -54,7 +56,7 @@ def verdicts(name, r, refs):
 def references(h_list):
     refs = {f"thin-{a}": ring_wing.solve_ring_wing(math.radians(float(a)), D, C).CL
             for a in ("4.4", "8.7")}
-    refs["ring-8.7"] = refs["thin-8.7"]
+    refs["ring-8.7"] = refs["ring-sharp-8.7"] = refs["thin-8.7"]
     H = 0.5 * round(0.6 / h_list[0]) * h_list[0]
     refs["plate-5"] = solve_plate_in_channel(math.radians(5.0), C, H, "free_jet").CL
     return refs
@@ -80,7 +82,8 @@ def main(argv=None):
             if key not in done:
                 t0 = time.perf_counter()
                 r = (plate_case(inc, h, args.wall, args.threads) if name == "plate-5"
-                     else ring_case(t, inc, h, args.wall, args.threads))
+                     else ring_case(t, inc, h, args.wall, args.threads,
+                                    exit_radius=0.0 if "sharp" in name else None))
                 r["wall_s"] = time.perf_counter() - t0
                 done[key] = r
                 if args.json:

@@ -59,15 +59,17 @@ CASES = {
 }
 #: the bare rings of the flow-walls ladder (``ductuav.canonical.flow_cases.ring_case``'s
 #: shape and stream: mid-wall D 0.267 m, chord 0.10 m, 10 m/s, no fan): name -> (wall
-#: thickness [m], incidence from axial flow [deg], CaseOptions keywords)
+#: thickness [m], incidence from axial flow [deg], exit edge radius [m] (None: like the lip),
+#: CaseOptions keywords)
 RING_D, RING_C, RING_V = 0.267, 0.10, 10.0
 RING_CASES = {
-    "ring24_axial": (0.024, 0.0, dict(iterations=400, write_every=25)),
-    "ring24_inc8.7": (0.024, 8.7, dict(iterations=400, write_every=25)),
-    "ring4_inc8.7": (0.004, 8.7, dict(iterations=400, write_every=25, duct_level=5,
-                                      stl_cell=0.0015)),
+    "ring24_axial": (0.024, 0.0, None, dict(iterations=300, write_every=25)),
+    "ring24_inc8.7": (0.024, 8.7, None, dict(iterations=300, write_every=25)),
+    "ring24sharp_inc8.7": (0.024, 8.7, 0.0, dict(iterations=300, write_every=25)),
+    "ring4_inc8.7": (0.004, 8.7, None, dict(iterations=400, write_every=25, duct_level=5,
+                                            stl_cell=0.0015)),
 }
-for _name, (_t, _inc, _kw) in RING_CASES.items():
+for _name, (_t, _inc, _exit, _kw) in RING_CASES.items():
     CASES[_name] = (_kw, f"python scripts/openfoam_reference.py run {_name} (the ring of "
                          f"ring_case({_t}, {_inc}, ...); export: --geometry ducts --fans-off)")
 
@@ -75,8 +77,8 @@ for _name, (_t, _inc, _kw) in RING_CASES.items():
 def ring_setup(name: str):
     """(vehicle, options) of a bare-ring case: the ring as a one-fan vehicle, the stream at
     the incidence from the ring's axis (AoA = incidence - 90 deg, as ring_case)."""
-    t, inc, kw = RING_CASES[name]
-    vehicle = ring_vehicle(load_vehicle(), RING_D, RING_C, t, min(0.012, 0.5 * t))
+    t, inc, exit_radius, kw = RING_CASES[name]
+    vehicle = ring_vehicle(load_vehicle(), RING_D, RING_C, t, min(0.012, 0.5 * t), exit_radius)
     opt = CaseOptions(W, W, speed=RING_V, aoa=math.radians(inc) - 0.5 * math.pi,
                       geometry="ducts", rotors=False, **kw)
     return vehicle, opt
@@ -167,11 +169,12 @@ def ring_coefficients(name: str, res: dict) -> dict:
     definitions; the mass flow is taken in the rotor plane, 35 mm below the inlet plane, where
     ring_case takes it at mid-chord: the walls pass no air, so every bore section carries the
     same flow)."""
-    t, inc, _ = RING_CASES[name]
+    t, inc, exit_radius, _ = RING_CASES[name]
     q = 0.5 * 1.225 * RING_V ** 2
     Ri = 0.5 * (RING_D - t)
     v_axial = RING_V * math.cos(math.radians(inc))
-    return {"thickness_m": t, "incidence_deg": inc, "q_Dc_N": q * RING_D * RING_C,
+    return {"thickness_m": t, "incidence_deg": inc, "exit_radius_m": exit_radius,
+            "q_Dc_N": q * RING_D * RING_C,
             "CL": res["lift_N"] / (q * RING_D * RING_C),
             "CD": res["drag_N"] / (q * RING_D * RING_C),
             "mdot_ratio": res["mdot_ring_kg_s"] / (1.225 * v_axial * math.pi * Ri ** 2)}
@@ -239,7 +242,8 @@ RING_HEAD = ("The bare rings (10 m/s, no fan; C_L, C_D on D c; mass flow over rh
              "(min .. max, last 50) | C_D | mdot ratio | ours: h mm -> C_L / C_D / mdot |\n"
              "|---|---|---|---|---|---|---|---|\n")
 #: OpenFOAM ring case -> our canonical case name
-OURS = {"ring24_axial": "ring-axial", "ring24_inc8.7": "ring-8.7", "ring4_inc8.7": "thin-8.7"}
+OURS = {"ring24_axial": "ring-axial", "ring24_inc8.7": "ring-8.7",
+        "ring24sharp_inc8.7": "ring-sharp-8.7", "ring4_inc8.7": "thin-8.7"}
 
 
 def ring_rows() -> list[str]:

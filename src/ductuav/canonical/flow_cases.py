@@ -33,11 +33,13 @@ def settled_force(s) -> np.ndarray:
     return s.total_load().force
 
 
-def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10):
+def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10,
+              exit_radius=None):
     """A bare ring (mid-wall diameter D, chord C, wall ``thickness`` [m], lips rounded to
-    half of it up to 12 mm) at ``inc_deg`` [deg] from axial flow, in a free box 3.8 D wide and
-    4.5 D high, on a grid of spacing h [m]: mdot ratio, C_D, C_L."""
-    geo = ring(D, C, thickness, min(0.012, 0.5 * thickness))
+    half of it up to 12 mm, the exit edge likewise unless ``exit_radius`` [m] is given) at
+    ``inc_deg`` [deg] from axial flow, in a free box 3.8 D wide and 4.5 D high, on a grid of
+    spacing h [m]: mdot ratio, C_D, C_L."""
+    geo = ring(D, C, thickness, min(0.012, 0.5 * thickness), exit_radius)
     lo = np.array([-1.9 * D, -1.9 * D, -1.4 * D])
     n = np.ceil((np.array([3.8, 3.8, 4.5]) * D) / h).astype(int)
     g = Grid(h, lo, tuple(n))

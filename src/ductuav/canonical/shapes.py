@@ -42,14 +42,18 @@ class Plate:
         """The plate may cross the box (a 2-D plate spans it in y)."""
 
 
-def ring(D: float, chord: float, thickness: float, lip_radius: float) -> Geometry:
+def ring(D: float, chord: float, thickness: float, lip_radius: float,
+         exit_radius: float | None = None) -> Geometry:
     """A bare duct ring of mid-wall diameter ``D``, its inlet plane at z = -0.035 m and its
-    axis on z (the vehicle's ``"ducts"`` shape with one fan at the origin)."""
+    axis on z (the vehicle's ``"ducts"`` shape with one fan at the origin); the exit edge
+    rounded like the lip unless ``exit_radius`` is given (0: sharp, as the vehicle's)."""
     return Geometry("ducts", [("ring", (0.0, 0.0, 0.0))], inner_radius=0.5 * (D - thickness),
-                    thickness=thickness, chord=chord, lip_radius=lip_radius, rotor_depth=0.035)
+                    thickness=thickness, chord=chord, lip_radius=lip_radius, rotor_depth=0.035,
+                    exit_radius=exit_radius)
 
 
-def ring_vehicle(vehicle, D: float, chord: float, thickness: float, lip_radius: float):
+def ring_vehicle(vehicle, D: float, chord: float, thickness: float, lip_radius: float,
+                 exit_radius: float | None = None):
     """``vehicle`` reduced to the bare ring of :func:`ring` (one fan ``ring`` at the origin,
     the same rounded inlet and exit edges): its ``Geometry.from_vehicle(..., "ducts")`` is
     that ring, so a solver that takes a vehicle (the OpenFOAM export) meshes the same solid.
@@ -57,7 +61,7 @@ def ring_vehicle(vehicle, D: float, chord: float, thickness: float, lip_radius: 
     fan = replace(vehicle.fans[0], name="ring", position=np.zeros(3), tilt=0.0)
     duct = replace(vehicle.duct, inner_radius=0.5 * (D - thickness), chord=chord,
                    thickness=thickness, lip_radius=lip_radius, rotor_depth=0.035,
-                   exit_radius=lip_radius)
+                   exit_radius=lip_radius if exit_radius is None else exit_radius)
     d_out = D + thickness
     body = replace(vehicle.body, length=d_out, width=d_out, height=chord, corner_radius=0.0,
                    edge_radius=0.0)
