@@ -16,16 +16,15 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from ductuav.dynamics import RateSAS, Schedule, find_trim, load_flight_model, trim_sweep
-from ductuav.dynamics.scenario import _provenance, plot_simulation, write_csv
+from ductuav.dynamics.scenario import plot_simulation
 from ductuav.dynamics.simulate import simulate
 from ductuav.dynamics.vehicle_model import RPM
+from ductuav.io import check_out_dir, provenance, result_folder, write_csv
 
 
 def main(argv=None) -> int:
@@ -37,6 +36,7 @@ def main(argv=None) -> int:
     ap.add_argument("--dt", type=float, default=0.005)
     ap.add_argument("--out", default="out/fly_transition")
     args = ap.parse_args(argv)
+    check_out_dir(args.out)
 
     model = load_flight_model(args.table)
     speeds = np.linspace(0.0, args.speed, 17)
@@ -62,9 +62,6 @@ def main(argv=None) -> int:
                    sas=sas)
     target = find_trim(model, args.speed, guess=tr[-1])
     o = sim.outputs
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_csv(out / "results.csv", sim.columns())
     summary = {
         "target_speed_m_s": args.speed, "final_airspeed_m_s": float(o["airspeed"][-1]),
         "final_pitch_deg": float(np.degrees(o["theta"][-1])),
@@ -73,13 +70,15 @@ def main(argv=None) -> int:
         "max_roll_deg": float(np.max(np.abs(np.degrees(o["phi"])))),
         "rpm_schedule": {"time_s": list(t_sched), "front": [v / RPM for v in col(
             lambda r: r.control[0])], "aft": [v / RPM for v in col(lambda r: r.control[1])]},
-        **_provenance(model)}
-    (out / "run.json").write_text(json.dumps(summary, indent=1))
-    plot_simulation(sim, out, title="fly_transition (trim-scheduled RPM)")
+        **provenance(model)}
+    with result_folder(args.out) as folder:
+        write_csv(folder / "results.csv", sim.columns())
+        folder.meta.update(summary)
+        plot_simulation(sim, folder.path, title="fly_transition (trim-scheduled RPM)")
     for k in ("target_speed_m_s", "final_airspeed_m_s", "final_pitch_deg", "target_pitch_deg",
               "height_change_m", "max_roll_deg"):
         print(f"{k:>20s}  {summary[k]:.3f}")
-    print(f"wrote {out}/results.csv, run.json, states.png, trajectory.png")
+    print("wrote " + ", ".join(str(f) for f in folder.files))
     return 0
 
 

@@ -23,9 +23,9 @@ import sys
 import numpy as np
 
 import ductuav
-from ductuav.airfoil.csvpolar import write_text_atomic
 from ductuav.canonical import plate_2d
 from ductuav.canonical import ring_wing as rw
+from ductuav.io import write_text_atomic
 
 N_THETAS = [16, 32, 64, 128, 256, 512]
 N_CHORDS = [2, 4, 8, 16, 32, 64]

@@ -27,11 +27,11 @@ import sys
 import time
 from pathlib import Path
 
-from ductuav.airfoil.csvpolar import write_text_atomic
 from ductuav.canonical import ring_wing, solve_plate_in_channel
 from ductuav.canonical.flow_cases import plate_case, ring_case
 from ductuav.flow.solver import DEFAULT_THREADS
 from ductuav.flow.walls import WALL_MODELS
+from ductuav.io import write_text_atomic
 
 D, C = 0.267, 0.10
 CASES = {"ring-axial": (0.024, 0.0), "ring-8.7": (0.024, 8.7), "thin-axial": (0.004, 0.0),

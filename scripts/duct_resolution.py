@@ -24,12 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ductuav.airfoil.csvpolar import write_text_atomic
 from ductuav.coupling.case import CaseSettings, case_grid, solve_case
 from ductuav.coupling.duct_flow import duct_flow, single_fan
 from ductuav.coupling.result import lift_drag
 from ductuav.flow.grid import FREE_MARGINS
 from ductuav.flow.solver import DEFAULT_THREADS
+from ductuav.io import write_text_atomic
 from ductuav.vehicle import load_vehicle
 
 

@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import fsolve
 
-from ductuav.airfoil.csvpolar import format_polar_csv, write_text_atomic
+from ductuav.airfoil.csvpolar import format_polar_csv
+from ductuav.io import write_text_atomic
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "src/ductuav/data/polars/d1a_blended.csv"
 

@@ -25,10 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ductuav.cliutil import json_clean
 from ductuav.errors import DuctUAVError
 from ductuav.export.openfoam import CaseOptions, write_case
 from ductuav.export.openfoam_results import read_results, run_case
+from ductuav.io import json_clean
 from ductuav.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -14,7 +14,8 @@ import sys
 
 import numpy as np
 
-from .cliutil import dumps_json, finite_float, float_range, int_in, run_command
+from .cliutil import finite_float, float_range, int_in, run_command
+from .io import dumps_json
 
 
 def _rotor_of(args):

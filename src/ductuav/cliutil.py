@@ -1,4 +1,4 @@
-"""Shared command-line helpers: checked argparse types, JSON output, error handling."""
+"""Shared command-line helpers: checked argparse types, exit codes, error reporting."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import json
 import math
 import sys
 
-import numpy as np
+from .errors import ConfigError, DuctUAVError
 
-from .errors import DuctUAVError
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def finite_float(lo: float, hi: float):
@@ -39,7 +39,7 @@ def int_in(lo: int, hi: int):
     return parse
 
 
-def float_range(text: str) -> np.ndarray:
+def float_range(text: str):
     """argparse type: 'START:STOP:STEP' -> START, START+STEP, ..., STOP (inclusive)."""
     try:
         a, b, s = (float(x) for x in text.split(":"))
@@ -47,35 +47,32 @@ def float_range(text: str) -> np.ndarray:
         raise argparse.ArgumentTypeError(f"expected START:STOP:STEP, got {text!r}") from None
     if not (s > 0 and math.isfinite(a) and math.isfinite(b) and b >= a):
         raise argparse.ArgumentTypeError(f"need STEP > 0 and STOP >= START, got {text!r}")
+    import numpy as np
     return np.round(np.arange(a, b + 0.5 * s, s), 12)
 
 
-def json_clean(obj):
-    """JSON-able copy: numpy scalars to Python, NaN/inf to null, tuples to lists."""
-    if isinstance(obj, dict):
-        return {str(k): json_clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [json_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return json_clean(obj.tolist())
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
-def dumps_json(obj, indent: int = 2) -> str:
-    return json.dumps(json_clean(obj), indent=indent)
+def fail(exc: BaseException, code: int, args) -> int:
+    """Report a failure: one line on stderr and, with ``--json``, a JSON error object on
+    stdout (``error``, ``type``, ``exit_code``). Returns ``code``."""
+    msg = str(exc) or type(exc).__name__
+    print(f"ductuav: error: {msg}", file=sys.stderr)
+    if getattr(args, "json", False):
+        print(json.dumps({"error": msg, "type": type(exc).__name__, "exit_code": code}))
+    return code
 
 
 def run_command(args) -> int:
-    """Run ``args.func(args)``: ductuav errors and Ctrl-C become one line on stderr."""
+    """Run ``args.func(args)`` and map the outcome to the exit code (README, "Exit codes"):
+    0 success, 1 the computation or its output failed (ConvergenceError, OutputError, an OS
+    error), 2 bad input (ConfigError; argparse exits 2 on usage errors), 130 interrupted."""
     try:
         return args.func(args)
+    except ConfigError as exc:
+        return fail(exc, EXIT_INPUT, args)
     except DuctUAVError as exc:
-        print(f"ductuav: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(exc, EXIT_FAILED, args)
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return fail(OSError(f"{where}{exc.strerror or exc}"), EXIT_FAILED, args)
     except KeyboardInterrupt:
-        print("ductuav: interrupted", file=sys.stderr)
-        return 130
+        return fail(KeyboardInterrupt("interrupted"), EXIT_INTERRUPTED, args)

@@ -14,19 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
+from .io import check_out_dir, result_folder
+
 
 def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 40,
              flow: bool = True, table_path=None) -> dict:
-    from .dynamics.scenario import write_sweep
-    from .dynamics.trim import trim_sweep
+    """Run the demo into ``out_dir`` (one atomic result folder: trim/, transition/,
+    transition.rrd, report/, demo.json and run.json); returns the summary."""
     from .dynamics.vehicle_model import load_flight_model
-    from .ocp.config import TransitionProblem
-    from .ocp.transition import solve_transition, write_results
-    from .report import build_report
-    from .viz.flight import record_from_sim, write_rerun
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    check_out_dir(out_dir)
     t0 = time.perf_counter()
 
     def say(msg):
@@ -34,6 +31,24 @@ def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 40
 
     model = load_flight_model(table_path)
     say(f"vehicle {model.vehicle.name}; table {model.table.source}")
+    with result_folder(out_dir) as folder:
+        summary = _demo_files(folder, Path(out_dir), model, speed, intervals, flow, say)
+        summary["wall_s"] = time.perf_counter() - t0
+        (folder / "demo.json").write_text(json.dumps(summary, indent=1, default=float))
+        folder.meta["demo"] = "demo.json"
+    return summary
+
+
+def _demo_files(folder, shown: Path, model, speed, intervals, flow, say) -> dict:
+    """Write the demo's files into ``folder``; ``shown``: the output path as the user gave it."""
+    from .dynamics.scenario import write_sweep
+    from .dynamics.trim import trim_sweep
+    from .ocp.config import TransitionProblem
+    from .ocp.transition import solve_transition, write_results
+    from .report import build_report
+    from .viz.flight import record_from_sim, write_rerun
+
+    out = folder.path
     sweep = trim_sweep(model, np.arange(0.0, 25.01, 1.0))
     write_sweep(sweep, out / "trim", model, plots=True)
     v_max = sweep.results[-1].speed
@@ -50,20 +65,18 @@ def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 40
         f" IPOPT {res.iterations} it in {res.solve_s:.1f} s; re-simulation in-plane "
         f"{'within' if res.within_tolerance else 'NOT within'} tolerance open loop, "
         f"{'within' if res.within_tolerance_closed else 'NOT within'} closed loop")
-    rrd = out / "transition.rrd"
     if res.resim is not None:
         record = record_from_sim(res.resim.columns(), model.vehicle, model.table)
-        write_rerun(record, model.vehicle, "save", rrd)
-        say(f"rerun replay: {rrd} (open with `rerun {rrd}`)")
-    summary_md = build_report(out / "report", vehicle=model.vehicle, table=model.table,
-                              flow=flow, transition=res.resim, sweep=sweep)
-    say(f"report: {summary_md}")
-    summary = {"hover_rpm_front": hover.rpm_front, "hover_rpm_aft": hover.rpm_aft,
-               "hover_power_W": hover.power_W, "max_trimmed_speed_m_s": v_max,
-               "transition": res.summary(), "rrd": str(rrd), "report": str(summary_md),
-               "wall_s": time.perf_counter() - t0}
-    (out / "demo.json").write_text(json.dumps(summary, indent=1, default=float))
-    return summary
+        write_rerun(record, model.vehicle, "save", out / "transition.rrd")
+        say(f"rerun replay: {shown / 'transition.rrd'} (open with "
+            f"`rerun {shown / 'transition.rrd'}`)")
+    build_report(out / "report", vehicle=model.vehicle, table=model.table,
+                 flow=flow, transition=res.resim, sweep=sweep)
+    say(f"report: {shown / 'report' / 'summary.md'}")
+    return {"hover_rpm_front": hover.rpm_front, "hover_rpm_aft": hover.rpm_aft,
+            "hover_power_W": hover.power_W, "max_trimmed_speed_m_s": v_max,
+            "transition": res.summary(), "rrd": str(shown / "transition.rrd"),
+            "report": str(shown / "report" / "summary.md")}
 
 
 def add_demo_parser(sub) -> None:
@@ -78,6 +91,7 @@ def add_demo_parser(sub) -> None:
 
 
 def cmd_demo(args) -> int:
+    from .cliutil import EXIT_FAILED
     s = run_demo(args.out, speed=args.speed, intervals=args.intervals, flow=not args.no_flow,
                  table_path=args.table)
     tr = s["transition"]
@@ -85,4 +99,4 @@ def cmd_demo(args) -> int:
           f"trimmed to {s['max_trimmed_speed_m_s']:.0f} m/s; transition "
           f"{'converged' if tr['converged'] else 'NOT converged'} in {tr['final_time_s']:.1f} s "
           f"using {tr['energy_J']:.0f} J. Outputs in {args.out}/", file=sys.stdout)
-    return 0 if tr["converged"] else 1
+    return 0 if tr["converged"] else EXIT_FAILED

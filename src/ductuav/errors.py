@@ -1,4 +1,7 @@
-"""Exceptions of ductuav: one base class, config errors and convergence failures."""
+"""Exceptions of ductuav: one base class, config errors, convergence and output failures.
+
+The command line maps them to exit codes: ConfigError 2 (bad input), every other DuctUAVError
+1 (the computation or its output failed)."""
 
 
 class DuctUAVError(Exception):
@@ -15,3 +18,8 @@ class ConvergenceError(DuctUAVError, RuntimeError):
     def __init__(self, message: str, result=None):
         super().__init__(message)
         self.result = result
+
+
+class OutputError(DuctUAVError):
+    """A result could not be written (disk full, permissions); the message names the path.
+    The previous content of the output path is unchanged."""

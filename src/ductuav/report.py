@@ -13,18 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .io import check_out_dir, pyplot, result_folder
 from .viz import report as fig
 
 EXP_HOVER = ((6000.0, 13.75), (10000.0, 35.6))   # thesis Fig. 3-4 / sec. 5.3.2 [N]
 THESIS_COUPLED_HOVER_6000 = 13.17                 # thesis sec. 5.3.2 [N]
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def table_lift_drag(table, rpm: float, speeds, aoa: float = 0.0):
@@ -61,7 +54,7 @@ def table_5_1(vehicle) -> list[dict]:
 
 
 def plot_hover_and_tunnel(out: Path, table) -> tuple[Path, Path, dict]:
-    plt = _plt()
+    plt = pyplot()
     rpm = np.linspace(3000, 10000, 29)
     lift = np.array([table_lift_drag(table, x, [0.0])[0][0] for x in rpm])
     f, ax = plt.subplots(figsize=(6, 4.2))
@@ -127,7 +120,8 @@ def flow_slices(out: Path, vehicle) -> list[Path]:
 
 def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
                  transition=None, sweep=None) -> Path:
-    """Write the PNGs and ``summary.md`` into ``out_dir``; returns the summary path.
+    """Write the PNGs and ``summary.md`` into ``out_dir`` (one atomic result folder); returns
+    the summary path.
 
     transition: an object with ``columns()`` (simulator-style) for the history plot;
     sweep: a TrimSweep (ductuav.dynamics.trim) for the trim curves.
@@ -136,10 +130,16 @@ def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
     from .tables import load_table
     from .vehicle import load_vehicle
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     vehicle = vehicle or load_vehicle()
     table = table or load_table(default_table_path())
+    with result_folder(out_dir) as folder:
+        folder.meta["report"] = "summary.md"
+        report_sections(folder.path, vehicle, table, flow, transition, sweep)
+    return folder.final / "summary.md"
+
+
+def report_sections(out: Path, vehicle, table, flow: bool, transition, sweep) -> Path:
+    """The report's figures and ``summary.md`` in the folder ``out``."""
     sections: list[tuple[str, object]] = []
     rows = table_5_1(vehicle)
     sections.append(("Thesis Table 5-1: BET hover thrust per fan, 6000 RPM", rows))
@@ -156,17 +156,7 @@ def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
     sections.append(("Lift and drag vs tunnel speed", p2))
     sections.append(("Disk fields at 10.7 m/s (table; thesis Figs. 5-8, 5-9)",
                      plot_table_disks(out, table, vehicle)))
-    val = Path("docs/validation_coupled.json")
-    if val.exists():
-        data = json.loads(val.read_text())
-        keys = [k for k in data if k.startswith("4412")]
-        sections.append(("Airfoil sensitivity (scripts/validate_coupled.py)", [
-            {"case": k, "lift_N": data[k]["lift_N"],
-             "GOE 527 blend lift_N": data.get(f"bet|6000|{k.split('|')[1]}", {}).get("lift_N")}
-            for k in keys] or "no NACA 4412 cases in docs/validation_coupled.json"))
-    else:
-        sections.append(("Airfoil sensitivity", "Run `python scripts/validate_coupled.py` "
-                         "to add the NACA 4412 vs GOE 527 comparison (coupled solves)."))
+    sections.append(airfoil_section())
     if flow:
         for p in flow_slices(out, vehicle):
             sections.append((f"Flow slices: {p.stem}", p))
@@ -184,6 +174,20 @@ def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
                                       title="ductuav report: D1A validation and flight")
 
 
+def airfoil_section() -> tuple[str, object]:
+    """NACA 4412 vs GOE 527 coupled lift from ``docs/validation_coupled.json``, if present."""
+    val = Path("docs/validation_coupled.json")
+    if not val.exists():
+        return ("Airfoil sensitivity", "Run `python scripts/validate_coupled.py` "
+                "to add the NACA 4412 vs GOE 527 comparison (coupled solves).")
+    data = json.loads(val.read_text())
+    keys = [k for k in data if k.startswith("4412")]
+    return ("Airfoil sensitivity (scripts/validate_coupled.py)", [
+        {"case": k, "lift_N": data[k]["lift_N"],
+         "GOE 527 blend lift_N": data.get(f"bet|6000|{k.split('|')[1]}", {}).get("lift_N")}
+        for k in keys] or "no NACA 4412 cases in docs/validation_coupled.json")
+
+
 def add_report_parser(sub) -> None:
     sp = sub.add_parser("report", help="validation and flight plots + summary.md")
     sp.add_argument("--out", default="report")
@@ -194,6 +198,7 @@ def add_report_parser(sub) -> None:
 
 def cmd_report(args) -> int:
     from .tables import load_table
+    check_out_dir(args.out)
     table = load_table(args.table) if args.table else None
     path = build_report(args.out, table=table, flow=not args.no_flow)
     print(f"wrote {path}")

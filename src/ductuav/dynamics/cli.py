@@ -7,23 +7,27 @@ Registered by the main CLI (``ductuav.cli.build_parser``)::
     add_simulate_parser(sub)
 
 Each sub-command sets ``func(args) -> int``; errors are DuctUAVErrors (the main CLI prints them
-and returns 2). A trim sweep that stops early still writes its files and returns 1.
+and returns 2 for bad input, 1 for a failed computation). ``--out`` is checked before any
+work; results are written as one atomic folder. A trim sweep that stops early still writes its
+files and returns 1.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from ..cliutil import dumps_json, finite_float, float_range
+from ..cliutil import EXIT_FAILED, finite_float, float_range
+from ..io import check_out_dir, check_out_file, dumps_json, result_folder
 
 
 def cmd_trim(args) -> int:
     from .trim import find_trim, optimise_trim, trim_sweep
     from .vehicle_model import load_flight_model
+    if args.sweep is not None:
+        check_out_dir(args.out)
     model = load_flight_model(args.table, args.vehicle)
     climb = np.radians(args.climb_deg)
     turn = np.radians(args.turn_rate_dps)
@@ -39,7 +43,7 @@ def cmd_trim(args) -> int:
         print("wrote " + ", ".join(str(f) for f in files))
         if not sw.complete:
             print(f"ductuav: trim sweep incomplete: {sw.error}", file=sys.stderr)
-            return 1
+            return EXIT_FAILED
         return 0
     if args.optimise:
         t = optimise_trim(model, args.speed, climb, turn)
@@ -91,32 +95,53 @@ def add_trim_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def cmd_simulate(args) -> int:
-    from .scenario import load_scenario, run_scenario, write_results
+    from .scenario import add_results, load_scenario, run_scenario, write_sweep
     from .vehicle_model import load_flight_model
+    check_out_dir(args.out)
+    rrd = rerun_path(args)
     sc = load_scenario(args.scenario)
     model = load_flight_model(args.table or sc.table, args.vehicle)
     res = run_scenario(sc, model, jit=args.jit)
-    files = write_results(res, args.out, plots=not args.no_plots)
     if res.sweep is not None:
+        files = write_sweep(res.sweep, args.out, model, plots=not args.no_plots)
         print(f"{sc.name}: {len(res.sweep.results)} trim points; wrote "
               + ", ".join(str(f) for f in files))
         if not res.sweep.complete:
             print(f"ductuav: trim sweep incomplete: {res.sweep.error}", file=sys.stderr)
-            return 1
+            return EXIT_FAILED
         return 0
     s = res.sim
     print(f"{sc.name}: {s.t[-1]:g} s at dt {s.dt:g} s ({'JIT' if s.jit else 'interpreted'}); "
           f"final pitch {np.degrees(s.outputs['theta'][-1]):.2f} deg, height "
           f"{-s.x[-1, 2]:.2f} m, airspeed {s.outputs['airspeed'][-1]:.2f} m/s")
-    if args.rerun:
-        from ..viz.flight import record_from_sim, write_rerun
-        rrd = Path(args.rrd or Path(args.out) / "flight.rrd") if args.rerun == "save" else None
-        write_rerun(record_from_sim(s.columns(), model.vehicle, model.table), model.vehicle,
-                    args.rerun, rrd)
-        if rrd:
-            files = [*files, rrd]
-    print("wrote " + ", ".join(str(f) for f in files))
+    with result_folder(args.out) as folder:
+        add_results(folder, res, plots=not args.no_plots)
+        log_rerun(args, folder, rrd, s.columns(), model)
+    outside = rrd is not None and not rrd.absolute().is_relative_to(folder.final)
+    print("wrote " + ", ".join(str(f) for f in [*folder.files, *([rrd] if outside else [])]))
     return 0
+
+
+def rerun_path(args):
+    """The ``--rrd`` file checked before the work: ``None`` (not saving, or into the result
+    folder as ``default_name``) or an outside path."""
+    if args.rerun != "save" or args.rrd is None:
+        return None
+    return check_out_file(args.rrd, "--rrd")
+
+
+def log_rerun(args, folder, rrd, columns, model, default_name: str = "flight.rrd") -> None:
+    """``--rerun``: spawn/connect a viewer, or save ``rrd`` (default: into the result folder)."""
+    if not args.rerun:
+        return
+    from ..viz.flight import record_from_sim, write_rerun
+    path = None
+    if args.rerun == "save":
+        path = rrd.absolute() if rrd is not None else folder / default_name
+        if path.is_relative_to(folder.final):          # inside --out: into the new folder
+            path = folder / path.relative_to(folder.final)
+    write_rerun(record_from_sim(columns, model.vehicle, model.table), model.vehicle,
+                args.rerun, path)
 
 
 def add_rerun_options(sp) -> None:

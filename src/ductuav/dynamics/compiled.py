@@ -27,6 +27,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ..io import atomic_path
+
 # A faster drop-in for casadi's generated ``casadi_nd_boor_eval`` (tensor-product B-spline at
 # one point): the span by bisection and the p + 1 non-zero basis values by the Cox-de Boor
 # triangle (Piegl & Tiller, The NURBS Book, algorithm A2.2: p(p+1)/2 divisions instead of
@@ -178,15 +180,13 @@ def _compile(src: str) -> Path:
     if shutil.which(cc) is None:
         raise CompileError(f"no C compiler {cc!r} on PATH (set $CC)")
     out.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
+    with tempfile.TemporaryDirectory(dir=out.parent) as tmp, atomic_path(out) as so_tmp:
         c_file = Path(tmp) / "generated.c"
         c_file.write_text(src)
-        so_tmp = Path(tmp) / "generated.so"
         proc = subprocess.run([cc, "-O3", "-fPIC", "-shared", "-o", str(so_tmp), str(c_file),
                                "-lm"], capture_output=True, text=True)
         if proc.returncode != 0:
             raise CompileError(f"{cc} failed ({proc.returncode}): {proc.stderr[-2000:]}")
-        os.replace(so_tmp, out)
     return out
 
 

@@ -42,21 +42,20 @@ dotted key)::
     pitch_rpm_per_dps = 0.0   pitch_rpm_per_deg = 0.0   roll_deg_per_dps = 0.0
     roll_deg_per_deg = 0.0    yaw_deg_per_dps = 0.0
 
-Outputs (:func:`write_results`): ``results.csv`` (units in the column names), ``run.json`` (the
-scenario as read, package version, table and vehicle provenance, the trim point) and PNG plots.
+Outputs (:func:`write_results`, one atomic folder): ``results.csv`` (units in the column names),
+``run.json`` (the scenario as read, package version, table and vehicle provenance, the trim
+point, every file with its sha256) and PNG plots.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..cliutil import json_clean
 from ..config import Section, load_toml
+from ..io import ResultFolder, provenance, pyplot, result_folder, write_csv, write_json
 from .rigid_body import N_STATE
 from .simulate import CHANNELS, Doublet, RateSAS, Schedule, SimResult, Step, simulate
 from .turbulence import W20_LEVELS, DrydenTurbulence
@@ -320,54 +319,30 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
 
 
 # --- writers ----------------------------------------------------------------------------------
-def _provenance(model) -> dict:
-    from .. import __version__
-    tab = model.table
-    return {"ductuav_version": __version__, "table": tab.source,
-            "table_data_sha256": tab.attrs.get("data_sha256", ""),
-            "vehicle": model.vehicle.source, "vehicle_sha256": model.vehicle.sha256}
-
-
-def write_csv(path, columns: dict[str, np.ndarray]) -> Path:
-    path = Path(path)
-    names = list(columns)
-    arr = np.column_stack([np.asarray(columns[k], float) for k in names])
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(names)
-        for row in arr:
-            w.writerow([f"{v:.10g}" for v in row])
-    return path
-
-
 def write_results(result: ScenarioResult, out_dir, *, plots: bool = True) -> list[Path]:
-    """results.csv, run.json and (plots) states.png, trajectory.png in ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    """results.csv, run.json and (plots) states.png, trajectory.png in ``out_dir``, written
+    atomically (:func:`ductuav.io.result_folder`); returns the final paths."""
     if result.sweep is not None:
-        return write_sweep(result.sweep, out, result.model, plots=plots)
-    files = [write_csv(out / "results.csv", result.sim.columns())]
-    meta = {"scenario": result.scenario.raw, "scenario_file": result.scenario.source,
-            **_provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
-            "quat_norm_error": result.sim.quat_norm_error,
-            "trim": result.trim.to_dict() if result.trim is not None else None}
-    (out / "run.json").write_text(json.dumps(json_clean(meta), indent=1))
-    files.append(out / "run.json")
+        return write_sweep(result.sweep, out_dir, result.model, plots=plots)
+    with result_folder(out_dir) as folder:
+        add_results(folder, result, plots=plots)
+    return folder.files
+
+
+def add_results(folder: ResultFolder, result: ScenarioResult, *, plots: bool = True) -> None:
+    """Write a simulation's files into an open result folder."""
+    write_csv(folder / "results.csv", result.sim.columns())
+    folder.meta.update({
+        "scenario": result.scenario.raw, "scenario_file": result.scenario.source,
+        **provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
+        "quat_norm_error": result.sim.quat_norm_error,
+        "trim": result.trim.to_dict() if result.trim is not None else None})
     if plots:
-        files += plot_simulation(result.sim, out, title=result.scenario.name)
-    return files
-
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+        plot_simulation(result.sim, folder.path, title=result.scenario.name)
 
 
 def plot_simulation(sim: SimResult, out_dir, title: str = "") -> list[Path]:
-    plt = _plt()
+    plt = pyplot()
     c = sim.columns()
     t = c["time_s"]
     fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
@@ -419,44 +394,52 @@ def sweep_columns(sweep) -> dict[str, np.ndarray]:
 
 
 def write_sweep(sweep, out_dir, model=None, *, plots: bool = True) -> list[Path]:
-    """trim_sweep.csv (+ trim_sweep.json with provenance and the stop report, + PNG)."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    """trim_sweep.csv, trim_sweep.json (the stop report and provenance), run.json and PNG in
+    ``out_dir``, written atomically; returns the final paths."""
+    with result_folder(out_dir) as folder:
+        add_sweep(folder, sweep, model, plots=plots)
+    return folder.files
+
+
+def add_sweep(folder: ResultFolder, sweep, model=None, *, plots: bool = True) -> None:
+    """Write a trim sweep's files into an open result folder."""
     cols = sweep_columns(sweep)
-    files = [write_csv(out / "trim_sweep.csv", cols)]
+    write_csv(folder / "trim_sweep.csv", cols)
     meta = {"complete": sweep.complete, "failed_speed_m_s": sweep.failed_speed,
             "error": sweep.error, "requested_speeds_m_s": list(map(float, sweep.speeds)),
             "notes": {f"{r.speed:g}": list(r.notes) for r in sweep.results if r.notes}}
     if model is not None:
-        meta.update(_provenance(model))
-    (out / "trim_sweep.json").write_text(json.dumps(json_clean(meta), indent=1))
-    files.append(out / "trim_sweep.json")
+        meta.update(provenance(model))
+    write_json(folder / "trim_sweep.json", meta)
+    folder.meta.update(meta)
     if plots and sweep.results:
-        plt = _plt()
-        v = cols["speed_m_s"]
-        fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-        ax[0, 0].plot(v, cols["theta_deg"], "o-", label="theta")
-        ax[0, 0].plot(v, cols["phi_deg"], "s-", label="phi")
-        ax[0, 0].set_ylabel("attitude [deg]")
-        ax[0, 1].plot(v, cols["rpm_front"], "o-", label="front")
-        ax[0, 1].plot(v, cols["rpm_aft"], "s-", label="aft")
-        ax[0, 1].set_ylabel("fan speed [RPM]")
-        ax[1, 0].plot(v, cols["vane_common_deg"], "o-", label="vane common")
-        ax[1, 0].plot(v, cols["vane_diff_deg"], "s-", label="vane diff")
-        ax[1, 0].plot(v, cols["tilt_deg"], "^-", label="tilt")
-        ax[1, 0].set_ylabel("effectors [deg]")
-        ax[1, 1].plot(v, cols["power_W"], "o-", label="total")
-        ax[1, 1].set_ylabel("shaft power [W]")
-        for a in ax.ravel():
-            a.grid(alpha=0.3)
-            a.legend(fontsize=8)
-        for a in ax[1]:
-            a.set_xlabel("airspeed [m/s]")
-        fig.suptitle("trim sweep" + ("" if sweep.complete else
-                                     f" (stopped at {sweep.failed_speed:g} m/s)"))
-        fig.tight_layout()
-        p = out / "trim_sweep.png"
-        fig.savefig(p, dpi=90)
-        plt.close(fig)
-        files.append(p)
-    return files
+        plot_sweep(sweep, cols, folder / "trim_sweep.png")
+
+
+def plot_sweep(sweep, cols: dict[str, np.ndarray], path: Path) -> Path:
+    plt = pyplot()
+    v = cols["speed_m_s"]
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    ax[0, 0].plot(v, cols["theta_deg"], "o-", label="theta")
+    ax[0, 0].plot(v, cols["phi_deg"], "s-", label="phi")
+    ax[0, 0].set_ylabel("attitude [deg]")
+    ax[0, 1].plot(v, cols["rpm_front"], "o-", label="front")
+    ax[0, 1].plot(v, cols["rpm_aft"], "s-", label="aft")
+    ax[0, 1].set_ylabel("fan speed [RPM]")
+    ax[1, 0].plot(v, cols["vane_common_deg"], "o-", label="vane common")
+    ax[1, 0].plot(v, cols["vane_diff_deg"], "s-", label="vane diff")
+    ax[1, 0].plot(v, cols["tilt_deg"], "^-", label="tilt")
+    ax[1, 0].set_ylabel("effectors [deg]")
+    ax[1, 1].plot(v, cols["power_W"], "o-", label="total")
+    ax[1, 1].set_ylabel("shaft power [W]")
+    for a in ax.ravel():
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    for a in ax[1]:
+        a.set_xlabel("airspeed [m/s]")
+    fig.suptitle("trim sweep" + ("" if sweep.complete else
+                                 f" (stopped at {sweep.failed_speed:g} m/s)"))
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

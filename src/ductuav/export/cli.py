@@ -11,7 +11,8 @@ import sys
 import tempfile
 from dataclasses import replace
 
-from ..cliutil import dumps_json, finite_float, int_in
+from ..cliutil import finite_float, int_in
+from ..io import dumps_json
 
 #: mesh presets of ``solve --backend openfoam --grid``: (base cell [m], box levels, body,
 #: duct, rotor level, STL lattice [m]); "coarse" is the export's default

@@ -9,17 +9,20 @@ Registration (in :func:`ductuav.cli.build_parser`)::
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from ..cliutil import int_in, json_clean
+from ..cliutil import EXIT_FAILED, int_in
+from ..io import check_out_dir, dumps_json, result_folder
 
 
 def cmd_optimize(args) -> int:
+    from ..dynamics.cli import log_rerun, rerun_path
     from ..dynamics.vehicle_model import load_flight_model
     from ..errors import ConvergenceError
     from .config import load_problem
-    from .transition import solve_transition, write_results
+    from .transition import add_results, solve_transition
+    check_out_dir(args.out)
+    rrd = rerun_path(args)
     prob = load_problem(args.problem)
     if args.intervals is not None:
         prob = prob.with_intervals(args.intervals)
@@ -32,19 +35,16 @@ def cmd_optimize(args) -> int:
         if not isinstance(exc.result, TransitionResult):
             raise                       # e.g. the initial-guess trim sweep failed
         failed, res = exc, exc.result
-    files = write_results(res, args.out, model, plots=not args.no_plots)
-    if args.rerun and res.resim is not None:
-        from pathlib import Path
-
-        from ..viz.flight import record_from_sim, write_rerun
-        rrd = Path(args.rrd or Path(args.out) / "transition.rrd") if args.rerun == "save" \
-            else None
-        write_rerun(record_from_sim(res.resim.columns(), model.vehicle, model.table),
-                    model.vehicle, args.rerun, rrd)
-        files = [*files, rrd] if rrd else files
+    with result_folder(args.out) as folder:
+        add_results(folder, res, model, plots=not args.no_plots)
+        if res.resim is not None:
+            log_rerun(args, folder, rrd, res.resim.columns(), model, "transition.rrd")
+    files = folder.files
     s = res.summary()
+    if failed is not None:
+        s["error"] = str(failed)
     if args.json:
-        print(json.dumps(json_clean(s), indent=2))
+        print(dumps_json(s))
     else:
         print(f"{prob.name}: {prob.speed_start:g} -> {prob.speed_end:g} m/s, {prob.objective}: "
               f"{'converged' if res.converged else 'NOT converged'} ({res.status}) in "
@@ -68,7 +68,7 @@ def cmd_optimize(args) -> int:
         print("wrote " + ", ".join(str(f) for f in files))
     if failed is not None:
         print(f"ductuav: error: {failed}", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
     return 0
 
 

@@ -70,6 +70,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
+from ..io import provenance, pyplot, result_folder, write_csv
 from .config import TransitionProblem
 
 LON_STATES: tuple[str, ...] = ("north", "down", "theta", "u", "w", "q", "omega_front",
@@ -910,37 +911,35 @@ def write_results(result: TransitionResult, out_dir, model=None, *, plots: bool 
                   ) -> list[Path]:
     """ocp.csv (nodes), resim.csv / resim_closed_loop.csv (the full-model re-simulations, open
     and closed loop), the naive comparison and the summary in run.json (with the problem and
-    provenance), PNG plots. Returns the paths."""
-    import json
+    provenance), PNG plots, as one atomic folder (:func:`ductuav.io.result_folder`). Returns
+    the final paths."""
+    with result_folder(out_dir) as folder:
+        add_results(folder, result, model, plots=plots)
+    return folder.files
 
-    from ..cliutil import json_clean
-    from ..dynamics.scenario import _provenance, write_csv
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    files = []
+
+def add_results(folder, result: TransitionResult, model=None, *, plots: bool = True) -> None:
+    """Write a transition's files into an open :class:`ductuav.io.ResultFolder`."""
     if model is not None:
-        files.append(write_csv(out / "ocp.csv", ocp_columns(model, result)))
+        write_csv(folder / "ocp.csv", ocp_columns(model, result))
     if result.resim is not None:
-        files.append(write_csv(out / "resim.csv", result.resim.columns()))
+        write_csv(folder / "resim.csv", result.resim.columns())
     if result.resim_closed is not None:
-        files.append(write_csv(out / "resim_closed_loop.csv", result.resim_closed.columns()))
+        write_csv(folder / "resim_closed_loop.csv", result.resim_closed.columns())
     meta = {"summary": result.summary(), "problem": result.problem.to_dict(),
             "problem_file": result.problem.raw}
     if model is not None:
-        meta.update(_provenance(model))
+        meta.update(provenance(model))
     if result.trim_start is not None:
         meta["trim_start"] = result.trim_start.to_dict()
         meta["trim_end"] = result.trim_end.to_dict()
-    (out / "run.json").write_text(json.dumps(json_clean(meta), indent=1))
-    files.append(out / "run.json")
+    folder.meta.update(meta)
     if plots and model is not None:
-        files += plot_transition(model, result, out)
-    return files
+        plot_transition(model, result, folder.path)
 
 
 def plot_transition(model, res: TransitionResult, out_dir) -> list[Path]:
-    from ..dynamics.scenario import _plt
-    plt = _plt()
+    plt = pyplot()
     c = ocp_columns(model, res)
     r = res.resim.columns() if res.resim is not None else None
     t = c["time_s"]
@@ -991,4 +990,4 @@ def plot_transition(model, res: TransitionResult, out_dir) -> list[Path]:
 __all__ = ["LON_STATES", "Limits", "LongitudinalDynamics", "TransitionOCP", "TransitionResult",
            "check_transition", "deviation", "lift_state", "lift_states", "naive_schedule",
            "path_violations", "resolve_limits", "restrict_state", "solve_transition",
-           "write_results"]
+           "add_results", "write_results"]

@@ -45,6 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
+from ..io import atomic_path, write_text_atomic
 from .spec import TableSpec, load_spec
 from .store import (
     CHANNELS,
@@ -186,16 +187,8 @@ def run_case(case_fn, vehicle, rpm_front, rpm_aft, speed, aoa, settings, warm_st
 
 # --- checkpoints ------------------------------------------------------------------------------
 def _save_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **arrays)
 
 
 def _load_npz(path: Path) -> dict[str, np.ndarray]:
@@ -213,7 +206,7 @@ class _Checkpoints:
     def __init__(self, folder: Path, key: str, manifest: dict):
         self.folder, self.key = folder, key
         folder.mkdir(parents=True, exist_ok=True)
-        for tmp in folder.glob("*.tmp*"):
+        for tmp in folder.glob(".*.tmp"):
             tmp.unlink(missing_ok=True)
         mpath = folder / "manifest.json"
         if mpath.exists():
@@ -224,9 +217,8 @@ class _Checkpoints:
             if old.get("key") != key:
                 raise ConfigError(self._mismatch(old, manifest))
         else:
-            tmp = mpath.with_name("manifest.json.tmp")
-            tmp.write_text(json.dumps({**manifest, "key": key}, indent=1, sort_keys=True))
-            os.replace(tmp, mpath)
+            write_text_atomic(mpath, json.dumps({**manifest, "key": key}, indent=1,
+                                                sort_keys=True))
 
     def _mismatch(self, old: dict, new: dict) -> str:
         diff = [k for k in ("vehicle_sha256", "spec", "settings", "case_fn")
@@ -241,9 +233,7 @@ class _Checkpoints:
         seen = cpath.read_text().split() if cpath.exists() else []
         if commit not in seen:
             seen.append(commit)
-            tmp = cpath.with_name("commits.txt.tmp")
-            tmp.write_text("\n".join(seen) + "\n")
-            os.replace(tmp, cpath)
+            write_text_atomic(cpath, "\n".join(seen) + "\n")
         return seen
 
     def path(self, task: CaseTask, state: bool = False) -> Path:

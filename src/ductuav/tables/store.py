@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import struct
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import ConfigError
+from ..io import write_netcdf
 
 if TYPE_CHECKING:
     from .interp import AeroTable
@@ -152,44 +152,20 @@ def table_variables(table: AeroTable) -> tuple[dict, dict, dict]:
 
 
 def write_table(path: str | Path, table: AeroTable) -> Path:
-    """Write a table atomically (temporary file in the same folder, then ``os.replace``).
+    """Write a table atomically (:func:`ductuav.io.write_netcdf`).
 
     Sets ``data_sha256`` and ``schema``; the other global attributes come from
     ``table.attrs`` (strings).
     """
-    from scipy.io import netcdf_file
-
-    path = Path(path)
     data, dims, vattrs = table_variables(table)
     gattrs = dict(table.attrs)
     gattrs["schema"] = SCHEMA
     gattrs["data_sha256"] = data_sha256(data)
     shape = table.data.shape[:3]
     some_disk = next(iter(table.disk.values()))
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        f = netcdf_file(tmp, "w", version=1)
-        try:
-            for n, v in sorted(gattrs.items()):
-                setattr(f, n, str(v))
-            for d, n in zip(("mu", "alpha", "k", "r", "psi"),
-                            (*shape, *some_disk.shape[3:]), strict=True):
-                f.createDimension(d, n)
-            for name in data:
-                v = f.createVariable(name, data[name].dtype, dims[name])
-                v[...] = data[name]
-                for an, av in vattrs[name].items():
-                    setattr(v, an, av)
-            f.flush()
-        finally:
-            f.close()
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    sizes = dict(zip(("mu", "alpha", "k", "r", "psi"), (*shape, *some_disk.shape[3:]),
+                     strict=True))
+    return write_netcdf(path, sizes, data, dims, gattrs, vattrs)
 
 
 def _text(v) -> str:

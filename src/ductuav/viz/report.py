@@ -15,23 +15,15 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from ..io import pyplot
 from ..rotor.disk import DiskGrid
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _save(fig, path, dpi=110) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
-    _plt().close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -46,7 +38,7 @@ def plot_disk_fields(path, grid: DiskGrid, inflow_speed, blade_alpha, titles: Se
     (cw seen from above) / -1 per fan (default +1). Orientation: see the module docstring
     (front to the left). One colour range per row, shared by the fans.
     """
-    plt = _plt()
+    plt = pyplot()
     U = np.asarray(inflow_speed, float)
     A = np.degrees(np.asarray(blade_alpha, float))
     nfan = U.shape[0]
@@ -103,7 +95,7 @@ def plot_flow_slices(path, slices: Mapping, *, planes: Sequence[str] = ("xz",),
     z down pointing down; ``"xy"`` (z = z_xy) with x right, y (right side) down. In-plane
     velocity arrows every ``quiver_every``-th cell.
     """
-    plt = _plt()
+    plt = pyplot()
     planes = list(planes)
     for pl in planes:
         if pl not in ("xz", "xy") or pl not in slices:
@@ -146,7 +138,7 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
     """Eight panels over time [s]: position (north, east, height), attitude [deg], body
     velocity [m/s], body rates [deg/s], fan speed [RPM], rotor and body forces [N],
     effectors (units in the names), power [W]."""
-    plt = _plt()
+    plt = pyplot()
     t = record.t
     fig, ax = plt.subplots(4, 2, figsize=(12, 11), sharex=True)
     ax = ax.ravel()
@@ -204,7 +196,7 @@ def plot_validation_bars(path, rows: Sequence[Mapping], *, title: str = "") -> P
     ``experiment`` (float or None: not available), optional ``unit`` (str). Bars carry their
     values; the title of each panel names the deviation of ours from the experiment (or from
     the thesis when there is no experiment)."""
-    plt = _plt()
+    plt = pyplot()
     rows = list(rows)
     if not rows:
         raise ConfigError("plot_validation_bars: no rows")

@@ -1,0 +1,113 @@
+"""The command line's contract: exit codes, --out checked before any work, --json errors,
+--version, and a --help that imports nothing heavy."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ductuav import __version__
+from ductuav.cli import main
+from ductuav.errors import ConvergenceError
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Every entry to the heavy work raises: a command that gets there fails the test."""
+    calls = []
+
+    def refuse(*a, **k):
+        calls.append(a)
+        raise AssertionError("the work started before --out was checked")
+
+    import ductuav.demo
+    import ductuav.dynamics.scenario
+    import ductuav.dynamics.vehicle_model
+    import ductuav.report
+    monkeypatch.setattr(ductuav.dynamics.vehicle_model, "load_flight_model", refuse)
+    monkeypatch.setattr(ductuav.dynamics.scenario, "run_scenario", refuse)
+    monkeypatch.setattr(ductuav.report, "report_sections", refuse)
+    return calls
+
+
+def _commands(out: str) -> list[list[str]]:
+    return [["simulate", str(SCENARIOS / "step_pitch.toml"), "--out", out],
+            ["optimize", str(SCENARIOS / "transition.toml"), "--out", out],
+            ["trim", "--sweep", "0:2:1", "--out", out],
+            ["report", "--out", out, "--no-flow"],
+            ["demo", "--out", out, "--no-flow"]]
+
+
+@pytest.mark.parametrize("i", range(5))
+def test_bad_out_fails_before_any_work(tmp_path, capsys, no_work, i):
+    """An existing file, a folder of someone else's files and a read-only place as --out:
+    exit 2 with one line naming the option and the path; nothing computed, nothing written."""
+    a_file = tmp_path / "results.txt"
+    a_file.write_text("keep")
+    foreign = tmp_path / "thesis"
+    foreign.mkdir()
+    (foreign / "ch1.tex").write_text("keep")
+    outs = [str(a_file), str(foreign)]
+    if Path("/sys/kernel").is_dir():
+        outs.append("/sys/ductuav_out")
+    for out in outs:
+        assert main(_commands(out)[i]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"ductuav: error: --out {out}:"), err
+    assert no_work == []
+    assert a_file.read_text() == "keep" and sorted(p.name for p in foreign.iterdir()) == [
+        "ch1.tex"]
+
+
+def test_bad_rrd_fails_before_any_work(tmp_path, capsys, no_work):
+    args = ["simulate", str(SCENARIOS / "step_pitch.toml"), "--out", str(tmp_path / "o"),
+            "--rerun", "save", "--rrd", str(tmp_path)]
+    assert main(args) == 2
+    assert "--rrd" in capsys.readouterr().err and no_work == []
+
+
+def test_json_error_object_and_exit_codes(monkeypatch, capsys):
+    import ductuav.dynamics.trim
+    import ductuav.dynamics.vehicle_model
+
+    def no_trim(*a, **k):
+        raise ConvergenceError("trim at 5 m/s: Newton did not converge (residual 3.2e-01)")
+
+    monkeypatch.setattr(ductuav.dynamics.vehicle_model, "load_flight_model", lambda *a: None)
+    monkeypatch.setattr(ductuav.dynamics.trim, "find_trim", no_trim)
+    assert main(["trim", "--speed", "5", "--json"]) == 1        # failed computation: 1, not 2
+    cap = capsys.readouterr()
+    err = json.loads(cap.out)
+    assert err["exit_code"] == 1 and err["type"] == "ConvergenceError"
+    assert err["error"].startswith("trim at 5 m/s")
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ductuav.dynamics.trim, "find_trim", interrupted)
+    assert main(["trim", "--speed", "5"]) == 130
+    assert capsys.readouterr().err == "ductuav: error: interrupted\n"
+    with pytest.raises(SystemExit) as ei:                       # usage error: argparse, 2
+        main(["trim", "--speed", "500"])
+    assert ei.value.code == 2
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as ei:
+        main(["--version"])
+    assert ei.value.code == 0 and capsys.readouterr().out == f"ductuav {__version__}\n"
+
+
+def test_help_imports_nothing_heavy():
+    """Building the whole parser (what every --help does) imports no numpy, casadi, numba,
+    scipy or matplotlib: they load when a command runs."""
+    code = ("import sys; from ductuav.cli import build_parser; build_parser(); "
+            "print(sorted(m for m in ('numpy', 'casadi', 'numba', 'scipy', 'matplotlib', "
+            "'rerun') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
