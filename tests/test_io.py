@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ductuav.cliutil import run_command
+from ductuav.cli.args import run_command
 from ductuav.errors import ConfigError, OutputError
 from ductuav.io import (
     atomic_path,
@@ -104,7 +104,7 @@ _CHILD = """
 import os, resource, signal, sys, threading, time, types
 from pathlib import Path
 import numpy as np
-from ductuav.cliutil import run_command
+from ductuav.cli.args import run_command
 from ductuav.io import result_folder, write_csv
 
 def ctrl_c_when_half_written(parent):

@@ -22,10 +22,10 @@ import pytest
 from _synthetic_case import coefficients as synth_coefficients
 from _synthetic_case import synthetic_case
 
+from ductuav.cli.tables import add_tables_parser, cmd_build, cmd_check, cmd_info, cmd_plot
 from ductuav.errors import ConfigError, ConvergenceError
 from ductuav.tables import build as build_mod
 from ductuav.tables.build import assemble_table, build_table
-from ductuav.tables.cli import add_tables_parser, cmd_build, cmd_check, cmd_info, cmd_plot
 from ductuav.tables.interp import AeroTable, OutOfTableWarning, speed_aoa
 from ductuav.tables.spec import BUILTIN_SPECS, TableSpec, load_spec
 from ductuav.tables.store import CHANNELS, SCHEMA, read_table, read_variables, write_table

@@ -288,20 +288,15 @@ def test_validation_bars_rejects_bad_rows(tmp_path):
         report.plot_validation_bars(tmp_path / "b.png", [{"label": "x", "thesis": 1.0}])
 
 
-def test_replay_cli_writes_a_recording_with_its_blueprint(tmp_path):
-    import importlib.util
-    from pathlib import Path
-
+def test_replay_cli_writes_a_recording_with_its_blueprint(tmp_path, capsys):
     from rerun.chunk import RrdReader
 
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("replay", root / "viz" / "replay.py")
-    replay = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(replay)
+    from ductuav.cli import main
+
     csv_path = tmp_path / "results.csv"
     _write_csv(csv_path, _sim_columns())
     out = tmp_path / "replay.rrd"
-    assert replay.main([str(csv_path), "--save", str(out)]) == 0
+    assert main(["replay", str(csv_path), "--save", str(out)]) == 0
     ents = _read_rrd(out)
     assert "world/vehicle" in ents and "series/rpm/aft" in ents
     np.testing.assert_allclose(_at_time(ents["series/rpm/aft"], "Scalars:scalars", 0.5),
@@ -311,4 +306,7 @@ def test_replay_cli_writes_a_recording_with_its_blueprint(tmp_path):
     cols = _sim_columns()
     cols.pop("u_m_s")
     _write_csv(bad, cols)
-    assert replay.main([str(bad), "--save", str(tmp_path / "x.rrd")]) == 2
+    capsys.readouterr()
+    assert main(["replay", str(bad), "--save", str(tmp_path / "x.rrd")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(bad) in err[0] and "u_m_s" in err[0]

@@ -8,7 +8,6 @@ report plots and a rerun ``.rrd`` replay, and prints a short summary.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -77,26 +76,3 @@ def _demo_files(folder, shown: Path, model, speed, intervals, flow, say) -> dict
             "hover_power_W": hover.power_W, "max_trimmed_speed_m_s": v_max,
             "transition": res.summary(), "rrd": str(shown / "transition.rrd"),
             "report": str(shown / "report" / "summary.md")}
-
-
-def add_demo_parser(sub) -> None:
-    sp = sub.add_parser("demo", help="the main job on the shipped data (trim, OCP, replay, "
-                                     "report)")
-    sp.add_argument("--out", default="ductuav_demo")
-    sp.add_argument("--speed", type=float, default=10.0, help="cruise speed [m/s]")
-    sp.add_argument("--intervals", type=int, default=40)
-    sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
-    sp.add_argument("--table", help="aero table (default: the shipped one)")
-    sp.set_defaults(func=cmd_demo)
-
-
-def cmd_demo(args) -> int:
-    from .cliutil import EXIT_FAILED
-    s = run_demo(args.out, speed=args.speed, intervals=args.intervals, flow=not args.no_flow,
-                 table_path=args.table)
-    tr = s["transition"]
-    print(f"\nD1A demo done in {s['wall_s']:.0f} s: hover {s['hover_rpm_front']:.0f} RPM, "
-          f"trimmed to {s['max_trimmed_speed_m_s']:.0f} m/s; transition "
-          f"{'converged' if tr['converged'] else 'NOT converged'} in {tr['final_time_s']:.1f} s "
-          f"using {tr['energy_J']:.0f} J. Outputs in {args.out}/", file=sys.stdout)
-    return 0 if tr["converged"] else EXIT_FAILED

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import check_out_dir, pyplot, result_folder
+from .io import pyplot, result_folder
 from .viz import report as fig
 
 EXP_HOVER = ((6000.0, 13.75), (10000.0, 35.6))   # thesis Fig. 3-4 / sec. 5.3.2 [N]
@@ -186,20 +186,3 @@ def airfoil_section() -> tuple[str, object]:
         {"case": k, "lift_N": data[k]["lift_N"],
          "GOE 527 blend lift_N": data.get(f"bet|6000|{k.split('|')[1]}", {}).get("lift_N")}
         for k in keys] or "no NACA 4412 cases in docs/validation_coupled.json")
-
-
-def add_report_parser(sub) -> None:
-    sp = sub.add_parser("report", help="validation and flight plots + summary.md")
-    sp.add_argument("--out", default="report")
-    sp.add_argument("--table", help="aero table (default: the shipped one)")
-    sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
-    sp.set_defaults(func=cmd_report)
-
-
-def cmd_report(args) -> int:
-    from .tables import load_table
-    check_out_dir(args.out)
-    table = load_table(args.table) if args.table else None
-    path = build_report(args.out, table=table, flow=not args.no_flow)
-    print(f"wrote {path}")
-    return 0

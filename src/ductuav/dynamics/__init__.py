@@ -7,9 +7,8 @@
     simulate       RK4 step (casadi, optional JIT) rolled out with mapaccum; input signals
     turbulence     Dryden gusts (MIL-F-8785C / MIL-HDBK-1797 low altitude), seeded
     scenario       TOML scenarios: load_scenario, run_scenario, write_results
-    cli            ``ductuav trim`` / ``ductuav simulate`` sub-parsers
 
-Names resolve lazily (``import ductuav.dynamics.cli`` does not import casadi). The
+Names resolve lazily (``import ductuav.dynamics`` does not import casadi). The
 function ``simulate`` is imported from its module (``from ductuav.dynamics.simulate import
 simulate``): the package attribute ``simulate`` is the sub-module.
 """

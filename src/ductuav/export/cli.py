@@ -11,7 +11,7 @@ import sys
 import tempfile
 from dataclasses import replace
 
-from ..cliutil import finite_float, int_in
+from ..cli.args import finite_float, int_in
 from ..io import dumps_json
 
 #: mesh presets of ``solve --backend openfoam --grid``: (base cell [m], box levels, body,

@@ -3,9 +3,8 @@
     config      TransitionProblem (frozen, validated) and load_problem (TOML)
     transition  TransitionOCP (casadi Opti + IPOPT), solve_transition, TransitionResult,
                 the full-model re-simulation check and write_results
-    cli         ``ductuav optimize`` sub-parser (add_optimize_parser)
 
-Names resolve lazily (``import ductuav.ocp.cli`` does not import casadi).
+Names resolve lazily (``import ductuav.ocp`` does not import casadi).
 """
 
 from __future__ import annotations

@@ -4,9 +4,9 @@
     build  sweep with warm starts, checkpoints, local processes or Dask (build_table)
     store  netCDF schema, scaling, integrity hash (write_table, read_table)
     interp AeroTable: numpy and casadi interpolation, dimensional loads, speed_aoa
-    plot   carpet plots; cli  ``ductuav tables build|info|check|plot``
+    plot   carpet plots (the command line: :mod:`ductuav.cli.tables`)
 
-Names resolve lazily so that ``import ductuav.tables.cli`` does not import casadi.
+Names resolve lazily so that ``import ductuav.tables`` does not import casadi.
 """
 
 from __future__ import annotations

@@ -1,9 +1,6 @@
 """``ductuav optimize``: solve a transition problem file, re-simulate, write CSV/JSON/PNG.
 
-Registration (in :func:`ductuav.cli.build_parser`)::
-
-    from .ocp.cli import add_optimize_parser
-    add_optimize_parser(sub)
+Registered by the main CLI (:func:`ductuav.cli.build_parser`) with ``add_optimize_parser(sub)``.
 """
 
 from __future__ import annotations
@@ -11,16 +8,16 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..cliutil import EXIT_FAILED, int_in
 from ..io import check_out_dir, dumps_json, result_folder
+from .args import EXIT_FAILED, int_in
 
 
 def cmd_optimize(args) -> int:
-    from ..dynamics.cli import log_rerun, rerun_path
     from ..dynamics.vehicle_model import load_flight_model
     from ..errors import ConvergenceError
-    from .config import load_problem
-    from .transition import add_results, solve_transition
+    from ..ocp.config import load_problem
+    from ..ocp.transition import add_results, solve_transition
+    from .flight import log_rerun, rerun_path
     check_out_dir(args.out)
     rrd = rerun_path(args)
     prob = load_problem(args.problem)
@@ -31,7 +28,7 @@ def cmd_optimize(args) -> int:
     try:
         res = solve_transition(model, prob, same_time=not args.no_same_time)
     except ConvergenceError as exc:
-        from .transition import TransitionResult
+        from ..ocp.transition import TransitionResult
         if not isinstance(exc.result, TransitionResult):
             raise                       # e.g. the initial-guess trim sweep failed
         failed, res = exc, exc.result
@@ -87,7 +84,7 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                     help="skip the optimum at the naive schedule's final time (one solve)")
     sp.add_argument("--no-plots", action="store_true")
     sp.add_argument("--json", action="store_true", help="print the summary as JSON")
-    from ..dynamics.cli import add_rerun_options
+    from .flight import add_rerun_options
     add_rerun_options(sp)
     sp.set_defaults(func=cmd_optimize)
     return sp

@@ -1,10 +1,7 @@
-"""``ductuav trim`` and ``ductuav simulate``: thin I/O at the edge (RPM, degrees, m/s).
+"""``ductuav trim``, ``simulate`` and ``replay``: thin I/O at the edge (RPM, degrees, m/s).
 
-Registered by the main CLI (``ductuav.cli.build_parser``)::
-
-    from .dynamics.cli import add_simulate_parser, add_trim_parser
-    add_trim_parser(sub)
-    add_simulate_parser(sub)
+Registered by the main CLI (``ductuav.cli.build_parser``) with ``add_trim_parser(sub)``,
+``add_simulate_parser(sub)`` and ``add_replay_parser(sub)``.
 
 Each sub-command sets ``func(args) -> int``; errors are DuctUAVErrors (the main CLI prints them
 and returns 2 for bad input, 1 for a failed computation). ``--out`` is checked before any
@@ -16,23 +13,24 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-import numpy as np
-
-from ..cliutil import EXIT_FAILED, finite_float, float_range
 from ..io import check_out_dir, check_out_file, dumps_json, result_folder
+from .args import EXIT_FAILED, finite_float, float_range, int_in
 
 
 def cmd_trim(args) -> int:
-    from .trim import find_trim, optimise_trim, trim_sweep
-    from .vehicle_model import load_flight_model
+    import numpy as np
+
+    from ..dynamics.trim import find_trim, optimise_trim, trim_sweep
+    from ..dynamics.vehicle_model import load_flight_model
     if args.sweep is not None:
         check_out_dir(args.out)
     model = load_flight_model(args.table, args.vehicle)
     climb = np.radians(args.climb_deg)
     turn = np.radians(args.turn_rate_dps)
     if args.sweep is not None:
-        from .scenario import write_sweep
+        from ..dynamics.scenario import write_sweep
         sw = trim_sweep(model, args.sweep, climb, turn, tilt=np.radians(args.tilt_deg),
                         optimise=args.optimise)
         files = write_sweep(sw, args.out, model, plots=not args.no_plots)
@@ -51,7 +49,7 @@ def cmd_trim(args) -> int:
         t = find_trim(model, args.speed, climb, turn, tilt=np.radians(args.tilt_deg))
     d = t.to_dict()
     if args.linearize:
-        from .linear import linearize
+        from ..dynamics.linear import linearize
         lin = linearize(model, t)
         d["modes"] = [{"eigenvalue_re": m.eigenvalue.real, "eigenvalue_im": m.eigenvalue.imag,
                        "frequency_rad_s": m.frequency, "damping": m.damping,
@@ -95,8 +93,10 @@ def add_trim_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def cmd_simulate(args) -> int:
-    from .scenario import add_results, load_scenario, run_scenario, write_sweep
-    from .vehicle_model import load_flight_model
+    import numpy as np
+
+    from ..dynamics.scenario import add_results, load_scenario, run_scenario, write_sweep
+    from ..dynamics.vehicle_model import load_flight_model
     check_out_dir(args.out)
     rrd = rerun_path(args)
     sc = load_scenario(args.scenario)
@@ -163,4 +163,77 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--no-plots", action="store_true")
     add_rerun_options(sp)
     sp.set_defaults(func=cmd_simulate)
+    return sp
+
+
+def cmd_replay(args) -> int:
+    """Replay a results CSV in rerun: geometry, pose, trail, force arrows, disk fields,
+    time series."""
+    from ..vehicle import load_vehicle
+    from ..viz.record import load_results_csv
+    from ..viz.rerun_log import (
+        FORCE_SCALE,
+        close_recording,
+        log_flight,
+        log_vehicle_geometry,
+        make_blueprint,
+        open_recording,
+    )
+    if args.save is not None:
+        check_out_file(args.save, "--save")
+    vehicle = load_vehicle(args.vehicle)
+    record = load_results_csv(args.results, vehicle)
+    if args.disk_fields is not None:
+        record = _with_disk_fields(record, args.disk_fields)
+    if args.save is not None:
+        mode, where = "save", {"path": args.save}
+    elif args.connect is not None:
+        mode, where = "connect", {"url": args.connect or None}
+    else:
+        mode, where = "spawn", {}
+    rec = open_recording(mode, blueprint=make_blueprint(record.fan_names), **where)
+    log_vehicle_geometry(rec, vehicle)
+    log_flight(rec, record, vehicle, force_scale=args.force_scale or FORCE_SCALE,
+               disk_every=args.disk_every, trail_every=args.trail_every)
+    close_recording(rec)
+    if args.save is not None:
+        print(f"wrote {args.save} ({args.save.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
+def _with_disk_fields(record, path: Path):
+    import dataclasses
+
+    import numpy as np
+
+    from ..errors import ConfigError
+    with np.load(path) as z:
+        extra = {k: z[k] for k in ("inflow_speed", "blade_alpha") if k in z}
+    if not extra:
+        raise ConfigError(f"{path}: holds neither 'inflow_speed' nor 'blade_alpha'")
+    return dataclasses.replace(record, **extra)
+
+
+def add_replay_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("replay", help="replay a results CSV in rerun (save, spawn or "
+                                              "connect)")
+    sp.add_argument("results", type=Path, help="results CSV of simulate (units in the "
+                                               "column names)")
+    dest = sp.add_mutually_exclusive_group()
+    dest.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a .rrd file")
+    dest.add_argument("--spawn", action="store_true", help="start a viewer (the default)")
+    dest.add_argument("--connect", nargs="?", const="", metavar="URL",
+                      help="connect to a running viewer (default: its standard address)")
+    sp.add_argument("--vehicle", type=Path, help="vehicle TOML (default: the bundled D1A)")
+    sp.add_argument("--disk-fields", type=Path, metavar="FIELDS.npz",
+                    help="npz with inflow_speed [m/s] and blade_alpha [rad], "
+                         "(N, nfan, nr, npsi)")
+    sp.add_argument("--force-scale", type=finite_float(1e-6, 10.0),
+                    help="arrow length per force [m/N] (default: viz.rerun_log.FORCE_SCALE, "
+                         "0.02)")
+    sp.add_argument("--disk-every", type=int_in(1, 10**6), default=10,
+                    help="log disk meshes every k-th step (default %(default)s)")
+    sp.add_argument("--trail-every", type=int_in(1, 10**6), default=10,
+                    help="update the trail every k-th step (default %(default)s)")
+    sp.set_defaults(func=cmd_replay)
     return sp

@@ -7,7 +7,7 @@ import json
 import math
 import sys
 
-from .errors import ConfigError, DuctUAVError
+from ..errors import ConfigError, DuctUAVError
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -37,6 +37,25 @@ def int_in(lo: int, hi: int):
             raise argparse.ArgumentTypeError(f"{n} is outside the allowed range [{lo}, {hi}]")
         return n
     return parse
+
+
+class LazyChoices:
+    """argparse ``choices`` looked up on first use (a parse, or the help text), so that
+    building the parser imports nothing heavy: ``choices=LazyChoices(load), metavar=...``."""
+
+    def __init__(self, load):
+        self._load, self._values = load, None
+
+    def _get(self) -> tuple:
+        if self._values is None:
+            self._values = tuple(self._load())
+        return self._values
+
+    def __contains__(self, value) -> bool:
+        return value in self._get()
+
+    def __iter__(self):
+        return iter(self._get())
 
 
 def float_range(text: str):

@@ -1,26 +1,24 @@
 """``ductuav tables build|info|check|plot``: thin I/O at the edge (RPM, metres, degrees).
 
-Registered by the main CLI with ``add_tables_parser(sub)``; also runnable alone as
-``python -m ductuav.tables.cli ...`` (:func:`main_tables`). Heavy imports stay inside commands.
+Registered by the main CLI with ``add_tables_parser(sub)``. Heavy imports stay inside commands.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 
-import numpy as np
-
-from ..cliutil import finite_float, int_in, run_command
+from ..io import check_out_file
+from .args import EXIT_FAILED, finite_float, int_in
 
 
 def cmd_build(args, *, case_fn=None, settings=None) -> int:
     """Build a table. ``case_fn``/``settings`` override the coupled solver (tests)."""
+    from ..tables.build import build_table, default_settings
+    from ..tables.spec import load_spec
     from ..vehicle import load_vehicle
-    from .build import build_table, default_settings
-    from .spec import load_spec
 
+    check_out_file(args.out)
     vehicle = load_vehicle(args.vehicle)
     spec = load_spec(args.spec)
     if args.reference_rpm is not None:
@@ -38,6 +36,7 @@ def cmd_build(args, *, case_fn=None, settings=None) -> int:
 
 def table_info(table) -> dict:
     """Summary of a loaded table (JSON-able)."""
+    import numpy as np
     a = table.attrs
     conv = table.converged
     return {
@@ -59,7 +58,7 @@ def table_info(table) -> dict:
 
 
 def cmd_info(args) -> int:
-    from .store import read_table
+    from ..tables.store import read_table
     info = table_info(read_table(args.path))
     if args.json:
         print(json.dumps(info, indent=2))
@@ -73,7 +72,9 @@ def cmd_info(args) -> int:
 
 def check_table(table) -> list[str]:
     """Problems beyond schema and hash (checked on load): channels, axes, finiteness."""
-    from .store import CHANNELS
+    import numpy as np
+
+    from ..tables.store import CHANNELS
     problems = []
     if tuple(table.channels) != CHANNELS:
         problems.append("channel set differs from this ductuav's CHANNELS")
@@ -92,7 +93,9 @@ def check_table(table) -> list[str]:
 
 
 def cmd_check(args) -> int:
-    from .store import read_table
+    import numpy as np
+
+    from ..tables.store import read_table
     table = read_table(args.path)          # schema + data hash (ConfigError on failure)
     print(f"{args.path}: schema {table.attrs.get('schema')} ok, data hash ok")
     problems = check_table(table)
@@ -109,14 +112,14 @@ def cmd_check(args) -> int:
     for p in problems:
         print(f"{args.path}: FAIL {p}")
     if problems:
-        return 1
+        return EXIT_FAILED
     print(f"{args.path}: all values finite; OK")
     return 0
 
 
 def cmd_plot(args) -> int:
-    from .plot import carpet_plots
-    from .store import read_table
+    from ..tables.plot import carpet_plots
+    from ..tables.store import read_table
     for p in carpet_plots(read_table(args.path), args.out, rpm=args.rpm, k=args.k):
         print(p)
     return 0
@@ -157,15 +160,3 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--k", type=finite_float(0.2, 5.0), default=1.0, help="RPM ratio aft/front")
     sp.set_defaults(func=cmd_plot)
     return tp
-
-
-def main_tables(argv: list[str] | None = None) -> int:
-    """Stand-alone entry: ``python -m ductuav.tables.cli build ...`` (same as
-    ``ductuav tables build ...``)."""
-    p = argparse.ArgumentParser(prog="ductuav")
-    add_tables_parser(p.add_subparsers(dest="command", required=True))
-    return run_command(p.parse_args(["tables", *(sys.argv[1:] if argv is None else argv)]))
-
-
-if __name__ == "__main__":
-    sys.exit(main_tables())

@@ -1,0 +1,97 @@
+"""``ductuav solve``: one coupled BET / momentum-source case (or its OpenFOAM twin).
+
+RPM, degrees and m/s at this edge (named in the options); SI inside.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from ..io import dumps_json
+from .args import LazyChoices, finite_float, int_in
+
+
+def _wall_models() -> tuple[str, ...]:
+    from ..flow.walls import WALL_MODELS
+    return WALL_MODELS
+
+
+def cmd_solve(args) -> int:
+    import dataclasses
+
+    import numpy as np
+
+    from ..coupling.case import CaseSettings, case_grid, solve_case
+    from ..coupling.duct_flow import duct_flow
+    from ..vehicle import load_vehicle
+    v = load_vehicle(args.vehicle)
+    if args.polar:
+        from ..airfoil import load_polar
+        polar = load_polar(args.polar, aspect_ratio=v.rotor.aspect_ratio)
+        v = dataclasses.replace(v, rotor=dataclasses.replace(v.rotor, polar=polar))
+    if args.backend == "openfoam":
+        from ..export.cli import solve_openfoam
+        print(dumps_json(solve_openfoam(args, v)))
+        return 0
+    from ..flow.solver import DEFAULT_THREADS
+    settings = CaseSettings.for_grid(args.grid, rotor_model=args.rotor_model,
+                                     max_updates=args.max_updates,
+                                     domain="tunnel" if args.tunnel else "free",
+                                     wall=args.wall or _wall_models()[0])
+    rpm_aft = args.rpm if args.rpm_aft is None else args.rpm_aft
+
+    def progress(k, res):
+        print(f"\rupdate {k:4d}  RMSD front/aft "
+              + " ".join(f"{x:8.2e}" for x in res), end="", file=sys.stderr, flush=True)
+
+    res, state = solve_case(v, args.rpm, rpm_aft, args.speed, np.radians(args.aoa), settings,
+                            progress=progress, threads=args.threads or DEFAULT_THREADS)
+    print(file=sys.stderr)
+    out = res.summary()
+    for f, d in zip(v.fans, duct_flow(case_grid(v, settings), state, v, args.speed),
+                    strict=True):
+        out[f"mdot_{f.name}_kg_s"] = d["mdot"]
+        out[f"inlet_dp0_{f.name}_Pa"] = d["dp0"]
+    if args.json:
+        print(dumps_json(out))
+    else:
+        for k, val in out.items():
+            print(f"{k:>22s}  {val:.4g}" if isinstance(val, float) else f"{k:>22s}  {val}")
+    return 0
+
+
+def add_solve_parser(sub) -> None:
+    """Register ``solve`` on the main CLI's sub-parsers."""
+    sp = sub.add_parser("solve", help="one coupled BET / momentum-source case")
+    sp.add_argument("--rpm", type=finite_float(100.0, 15000.0), default=6000.0)
+    sp.add_argument("--rpm-aft", type=finite_float(100.0, 15000.0))
+    sp.add_argument("--speed", type=finite_float(0.0, 60.0), default=0.0, help="airspeed [m/s]")
+    sp.add_argument("--aoa", type=finite_float(-90.0, 90.0), default=0.0, help="AoA [deg]")
+    sp.add_argument("--polar", help="polar name or CSV path (default: the vehicle's)")
+    sp.add_argument("--grid", choices=("test", "coarse", "medium", "fine"), default="coarse")
+    sp.add_argument("--rotor-model", choices=("bet", "uniform"), default="bet")
+    sp.add_argument("--max-updates", type=int, default=200)
+    sp.add_argument("--tunnel", action="store_true",
+                    help="slip walls of the Hammond test section (60.9 x 91.4 cm) instead of "
+                         "free air; speed > 0, AoA 0")
+    sp.add_argument("--wall", choices=LazyChoices(_wall_models), metavar="MODEL",
+                    help="wall shear on the vehicle's surfaces: %(choices)s (default: the "
+                         "first, Spalding's law of the wall)")
+    ncpu = os.cpu_count() or 1
+    sp.add_argument("--threads", type=int_in(1, ncpu),
+                    help=f"flow-solver threads, 1-{ncpu} (default: min(2, {ncpu})); the "
+                         "result does not depend on it")
+    sp.add_argument("--vehicle")
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--backend", choices=("ductuav", "openfoam"), default="ductuav",
+                    help="openfoam: write the case (export openfoam, --grid as a mesh preset), "
+                         "run it with OpenFOAM v1912 and print the same JSON keys")
+    sp.add_argument("--case", help="openfoam: case folder (default: a new temporary one)")
+    sp.add_argument("--force", action="store_true", help="openfoam: replace a non-empty --case")
+    sp.add_argument("--iterations", type=int_in(1, 100000), default=300,
+                    help="openfoam: simpleFoam iterations (default %(default)s)")
+    sp.add_argument("--nice", type=int_in(0, 19), default=0, help="openfoam: run niced")
+    sp.add_argument("--history", action="store_true",
+                    help="openfoam: include the per-iteration force and residual history")
+    sp.set_defaults(func=cmd_solve)
