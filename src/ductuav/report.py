@@ -16,6 +16,8 @@ import numpy as np
 from .io import pyplot, result_folder
 from .viz import report as fig
 
+#: the coupled validation results of scripts/validate_coupled.py (in a source checkout)
+VALIDATION_JSON = Path(__file__).resolve().parents[2] / "docs" / "validation_coupled.json"
 EXP_HOVER = ((6000.0, 13.75), (10000.0, 35.6))   # thesis Fig. 3-4 / sec. 5.3.2 [N]
 THESIS_COUPLED_HOVER_6000 = 13.17                 # thesis sec. 5.3.2 [N]
 
@@ -174,9 +176,9 @@ def report_sections(out: Path, vehicle, table, flow: bool, transition, sweep) ->
                                       title="ductuav report: D1A validation and flight")
 
 
-def airfoil_section() -> tuple[str, object]:
-    """NACA 4412 vs GOE 527 coupled lift from ``docs/validation_coupled.json``, if present."""
-    val = Path("docs/validation_coupled.json")
+def airfoil_section(val: Path = VALIDATION_JSON) -> tuple[str, object]:
+    """NACA 4412 vs GOE 527 coupled lift from ``docs/validation_coupled.json`` of the source
+    checkout (not the working directory), if present."""
     if not val.exists():
         return ("Airfoil sensitivity", "Run `python scripts/validate_coupled.py` "
                 "to add the NACA 4412 vs GOE 527 comparison (coupled solves).")

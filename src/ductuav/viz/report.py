@@ -239,6 +239,11 @@ def plot_validation_bars(path, rows: Sequence[Mapping], *, title: str = "") -> P
 
 
 # ---------------------------------------------------------------------- markdown
+def md_cell(v) -> str:
+    """A table cell's text: ``|`` escaped, line breaks as spaces (GitHub-flavoured markdown)."""
+    return " ".join(str(v).split()).replace("|", "\\|")
+
+
 def _md_table(rows: Sequence[Mapping]) -> str:
     keys: list[str] = []
     for r in rows:
@@ -249,9 +254,9 @@ def _md_table(rows: Sequence[Mapping]) -> str:
             return "n/a"
         if isinstance(v, float | np.floating):
             return f"{v:.4g}"
-        return str(v)
+        return md_cell(v)
 
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    lines = ["| " + " | ".join(map(md_cell, keys)) + " |", "|" + "---|" * len(keys)]
     lines += ["| " + " | ".join(fmt(r.get(k)) for k in keys) + " |" for r in rows]
     return "\n".join(lines)
 
