@@ -111,3 +111,25 @@ def test_help_imports_nothing_heavy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_every_option_has_help():
+    """Every option and positional of every command says what it is (``export``: its own
+    module, ductuav.export.cli, not covered here)."""
+    import argparse
+
+    from ductuav.cli import build_parser
+
+    missing = []
+
+    def walk(parser, path):
+        for a in parser._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                for name, sp in a.choices.items():
+                    if name != "export":
+                        walk(sp, [*path, name])
+            elif a.help is None:
+                missing.append(" ".join([*path, a.dest]))
+
+    walk(build_parser(), [])
+    assert missing == []

@@ -85,9 +85,9 @@ def add_trim_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--table", help="aero table (default: aero_tables/d1a_default.nc)")
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     sp.add_argument("--out", default="trim_sweep", help="output folder of --sweep")
-    sp.add_argument("--no-plots", action="store_true")
+    sp.add_argument("--no-plots", action="store_true", help="no PNG (--sweep)")
     sp.add_argument("--linearize", action="store_true", help="also print modes, derivatives")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--json", action="store_true", help="print JSON")
     sp.set_defaults(func=cmd_trim)
     return sp
 
@@ -160,7 +160,7 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     sp.add_argument("--jit", action=argparse.BooleanOptionalAction, default=True,
                     help="compile the RK4 step with gcc (falls back with a warning)")
-    sp.add_argument("--no-plots", action="store_true")
+    sp.add_argument("--no-plots", action="store_true", help="no PNG")
     add_rerun_options(sp)
     sp.set_defaults(func=cmd_simulate)
     return sp

@@ -82,7 +82,7 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                     help="mesh intervals N (overrides the file)")
     sp.add_argument("--no-same-time", action="store_true",
                     help="skip the optimum at the naive schedule's final time (one solve)")
-    sp.add_argument("--no-plots", action="store_true")
+    sp.add_argument("--no-plots", action="store_true", help="no PNG")
     sp.add_argument("--json", action="store_true", help="print the summary as JSON")
     from .flight import add_rerun_options
     add_rerun_options(sp)

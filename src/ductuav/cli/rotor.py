@@ -54,19 +54,22 @@ def cmd_polar(args) -> int:
 def add_rotor_parsers(sub) -> None:
     """Register ``rotor``, ``propeller`` and ``polar`` on the main CLI's sub-parsers."""
     def rotor_opts(sp):
-        sp.add_argument("--rpm", type=finite_float(1.0, 1e5), default=6000.0)
+        sp.add_argument("--rpm", type=finite_float(1.0, 1e5), default=6000.0,
+                        help="rotor speed [RPM] (default %(default)s)")
         sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
         sp.add_argument("--rotor", help="TOML file with a [rotor] table (vehicle schema)")
-        sp.add_argument("--blades", type=int, choices=range(1, 13), metavar="N")
-        sp.add_argument("--tip-loss", action=argparse.BooleanOptionalAction, default=True)
+        sp.add_argument("--blades", type=int, choices=range(1, 13), metavar="N",
+                        help="blade count 1-12 (default: the rotor file's)")
+        sp.add_argument("--tip-loss", action=argparse.BooleanOptionalAction, default=True,
+                        help="Prandtl tip loss (default: on)")
         sp.add_argument("--tip-gap", type=finite_float(0.0, 1.0),
                         help="tip clearance / R: blends the tip loss for a ducted rotor")
-        sp.add_argument("--json", action="store_true")
+        sp.add_argument("--json", action="store_true", help="print JSON")
 
     sp = sub.add_parser("rotor", help="isolated rotor by BEMT (hover or axial climb)")
     rotor_opts(sp)
     sp.add_argument("--speed", type=finite_float(0.0, 200.0), default=0.0, help="axial speed [m/s]")
-    sp.add_argument("--no-swirl", action="store_true")
+    sp.add_argument("--no-swirl", action="store_true", help="BEMT without wake swirl")
     sp.set_defaults(func=cmd_rotor)
 
     sp = sub.add_parser("propeller", help="CT, CP, eta vs advance ratio J")
@@ -77,8 +80,11 @@ def add_rotor_parsers(sub) -> None:
 
     sp = sub.add_parser("polar", help="generate a polar CSV with NeuralFoil (extra 'polars')")
     sp.add_argument("--airfoil", required=True, help="e.g. goe527, naca4412")
-    sp.add_argument("--out", required=True)
-    sp.add_argument("--reynolds", type=finite_float(1e3, 1e8), default=7e4)
-    sp.add_argument("--n-crit", type=finite_float(1.0, 15.0), default=9.0)
-    sp.add_argument("--model-size", default="xxlarge")
+    sp.add_argument("--out", required=True, help="polar CSV file to write")
+    sp.add_argument("--reynolds", type=finite_float(1e3, 1e8), default=7e4,
+                    help="chord Reynolds number (default %(default)g)")
+    sp.add_argument("--n-crit", type=finite_float(1.0, 15.0), default=9.0,
+                    help="e^N transition criterion (default %(default)s)")
+    sp.add_argument("--model-size", default="xxlarge",
+                    help="NeuralFoil model size (default %(default)s)")
     sp.set_defaults(func=cmd_polar)

@@ -64,14 +64,19 @@ def cmd_solve(args) -> int:
 def add_solve_parser(sub) -> None:
     """Register ``solve`` on the main CLI's sub-parsers."""
     sp = sub.add_parser("solve", help="one coupled BET / momentum-source case")
-    sp.add_argument("--rpm", type=finite_float(100.0, 15000.0), default=6000.0)
-    sp.add_argument("--rpm-aft", type=finite_float(100.0, 15000.0))
+    sp.add_argument("--rpm", type=finite_float(100.0, 15000.0), default=6000.0,
+                    help="front fan speed [RPM] (default %(default)s)")
+    sp.add_argument("--rpm-aft", type=finite_float(100.0, 15000.0),
+                    help="aft fan speed [RPM] (default: --rpm)")
     sp.add_argument("--speed", type=finite_float(0.0, 60.0), default=0.0, help="airspeed [m/s]")
     sp.add_argument("--aoa", type=finite_float(-90.0, 90.0), default=0.0, help="AoA [deg]")
     sp.add_argument("--polar", help="polar name or CSV path (default: the vehicle's)")
-    sp.add_argument("--grid", choices=("test", "coarse", "medium", "fine"), default="coarse")
-    sp.add_argument("--rotor-model", choices=("bet", "uniform"), default="bet")
-    sp.add_argument("--max-updates", type=int, default=200)
+    sp.add_argument("--grid", choices=("test", "coarse", "medium", "fine"), default="coarse",
+                    help="flow grid preset (default %(default)s)")
+    sp.add_argument("--rotor-model", choices=("bet", "uniform"), default="bet",
+                    help="blade elements or a uniform actuator disk (default %(default)s)")
+    sp.add_argument("--max-updates", type=int_in(1, 100000), default=200,
+                    help="BET/flow coupling updates at most (default %(default)s)")
     sp.add_argument("--tunnel", action="store_true",
                     help="slip walls of the Hammond test section (60.9 x 91.4 cm) instead of "
                          "free air; speed > 0, AoA 0")
@@ -82,8 +87,8 @@ def add_solve_parser(sub) -> None:
     sp.add_argument("--threads", type=int_in(1, ncpu),
                     help=f"flow-solver threads, 1-{ncpu} (default: min(2, {ncpu})); the "
                          "result does not depend on it")
-    sp.add_argument("--vehicle")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--backend", choices=("ductuav", "openfoam"), default="ductuav",
                     help="openfoam: write the case (export openfoam, --grid as a mesh preset), "
                          "run it with OpenFOAM v1912 and print the same JSON keys")

@@ -144,17 +144,17 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_build)
 
     sp = sub.add_parser("info", help="axes, channels and provenance of a table")
-    sp.add_argument("path")
-    sp.add_argument("--json", action="store_true")
+    sp.add_argument("path", help="aero table (netCDF)")
+    sp.add_argument("--json", action="store_true", help="print JSON")
     sp.set_defaults(func=cmd_info)
 
     sp = sub.add_parser("check", help="schema, data hash, finiteness, convergence counts")
-    sp.add_argument("path")
+    sp.add_argument("path", help="aero table (netCDF)")
     sp.add_argument("--strict", action="store_true", help="non-converged points fail")
     sp.set_defaults(func=cmd_check)
 
     sp = sub.add_parser("plot", help="carpet PNGs: thrust, H-force, pitch moment, power")
-    sp.add_argument("path")
+    sp.add_argument("path", help="aero table (netCDF)")
     sp.add_argument("--out", required=True, help="output folder")
     sp.add_argument("--rpm", type=finite_float(100.0, 1e5), help="front RPM (default: reference)")
     sp.add_argument("--k", type=finite_float(0.2, 5.0), default=1.0, help="RPM ratio aft/front")
