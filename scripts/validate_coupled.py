@@ -26,11 +26,12 @@ import numpy as np
 from ductuav.airfoil import load_polar
 from ductuav.coupling.case import CaseSettings, solve_case
 from ductuav.flow.solver import DEFAULT_THREADS
+from ductuav.references import reference
 from ductuav.rotor.disk import disk_grid
 from ductuav.vehicle import load_vehicle
 
-EXP_HOVER = {6000: 13.75, 10000: 35.6}          # Fig. 3-4 / sec. 5.3.2 [N]
-THESIS_COUPLED = {0.0: 13.17}                   # coupled BET-CFD hover lift at 6000 RPM [N]
+EXP_HOVER = {rpm: reference(f"hover_lift_{rpm}_rpm").value for rpm in (6000, 10000)}  # [N]
+THESIS_COUPLED_6000 = reference("coupled_hover_lift_6000_rpm").value  # [N]
 SPEEDS = (6.1, 10.7, 18.3)
 
 
@@ -103,9 +104,11 @@ def main(argv=None):
         "",
         "| case | ours | experiment | error | thesis coupled |",
         "|---|---|---|---|---|",
-        f"| lift 6000 RPM [N] | {h6.lift:.2f} | 13.75 | {h6.lift / 13.75 - 1:+.1%} | 13.17 "
-        "(-4.2 %) |",
-        f"| lift 10,000 RPM [N] | {h10.lift:.2f} | 35.6 | {h10.lift / 35.6 - 1:+.1%} | - |",
+        f"| lift 6000 RPM [N] | {h6.lift:.2f} | {EXP_HOVER[6000]:g} | "
+        f"{h6.lift / EXP_HOVER[6000] - 1:+.1%} | {THESIS_COUPLED_6000:g} "
+        f"({THESIS_COUPLED_6000 / EXP_HOVER[6000] - 1:+.1%}) |",
+        f"| lift 10,000 RPM [N] | {h10.lift:.2f} | {EXP_HOVER[10000]:g} | "
+        f"{h10.lift / EXP_HOVER[10000] - 1:+.1%} | - |",
         f"| rotor thrust per fan 6000 RPM [N] | {h6.thrust.mean():.2f} | 4.47-5.5 (est.) | - "
         "| - |",
         f"| duct + body share of lift 6000 RPM | {h6.duct_share:.1%} | 20-35 % (est.) | - | "

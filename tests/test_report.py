@@ -9,6 +9,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 from test_dynamics import notional_table_path  # noqa: E402
 
+from ductuav.references import reference  # noqa: E402
 from ductuav.report import build_report, table_5_1  # noqa: E402
 from ductuav.tables import load_table  # noqa: E402
 from ductuav.vehicle import load_vehicle  # noqa: E402
@@ -19,7 +20,9 @@ def test_table_5_1_rows_match_the_rotor_model():
     no_loss, loss = rows
     assert 4.47 <= no_loss["ours"] <= 5.5
     assert loss["ours"] < no_loss["ours"]
-    assert no_loss["thesis"] == 5.46 and loss["thesis"] == 5.04
+    assert no_loss["thesis"] == reference("bet_thrust_6000_rpm_no_tip_loss").value
+    assert loss["thesis"] == reference("bet_thrust_6000_rpm_tip_loss").value
+    assert loss["thesis"] / no_loss["thesis"] - 1 == pytest.approx(-0.077, abs=5e-4)
 
 
 def test_report_writes_pngs_and_summary(tmp_path):
@@ -31,7 +34,7 @@ def test_report_writes_pngs_and_summary(tmp_path):
         img = mpimg.imread(tmp_path / "rep" / name)
         assert img.shape[0] > 200 and img.shape[1] > 300
         assert name in text
-    assert "Table 5-1" in text and "13.75" in text
+    assert "Table 5-1" in text and f"{reference('hover_lift_6000_rpm').value:.4g}" in text
     with pytest.raises(FileNotFoundError):
         mpimg.imread(tmp_path / "rep" / "flow_slices_hover.png")
 
@@ -78,7 +81,8 @@ def test_report_summary_tables_hold_the_report_numbers(tmp_path):
     rows = table_5_1(load_vehicle())
     for r in rows:
         assert ours[r["label"]] == pytest.approx(r["ours"], rel=1e-3)
-    assert [float(r["experiment_N"]) for r in hover] == [13.75, 35.6]
+    assert [float(r["experiment_N"]) for r in hover] == [
+        reference(f"hover_lift_{rpm}_rpm").value for rpm in (6000, 10000)]
     for r in hover:
         assert float(r["error"]) == pytest.approx(float(r["ours_N"]) / float(r["experiment_N"])
                                                   - 1, abs=1e-3)

@@ -33,10 +33,12 @@ def test_bundled_d1a_matches_the_thesis_geometry():
 
 
 def test_notional_mass_hovers_at_65_to_75_percent_of_max_rpm():
-    """Measured hover lift (thesis Fig. 3-4): 13.75 N @ 6000, 35.6 N @ 10,000 RPM."""
+    """Measured hover lift (thesis Fig. 3-4, data/references.toml) at 6000 and 10,000 RPM."""
+    from ductuav.references import reference
+    l6, l10 = (reference(f"hover_lift_{rpm}_rpm").value for rpm in (6000, 10000))
     v = load_vehicle()
-    n = np.log(35.6 / 13.75) / np.log(10000 / 6000)
-    rpm_hover = 6000 * (v.mass.mass * 9.80665 / 13.75) ** (1 / n)
+    n = np.log(l10 / l6) / np.log(10000 / 6000)
+    rpm_hover = 6000 * (v.mass.mass * 9.80665 / l6) ** (1 / n)
     assert 0.65 <= rpm_hover / v.motor.rpm_max <= 0.75
 
 

@@ -14,12 +14,16 @@ from pathlib import Path
 import numpy as np
 
 from .io import pyplot, result_folder
+from .references import reference
 from .viz import report as fig
 
 #: the coupled validation results of scripts/validate_coupled.py (in a source checkout)
 VALIDATION_JSON = Path(__file__).resolve().parents[2] / "docs" / "validation_coupled.json"
-EXP_HOVER = ((6000.0, 13.75), (10000.0, 35.6))   # thesis Fig. 3-4 / sec. 5.3.2 [N]
-THESIS_COUPLED_HOVER_6000 = 13.17                 # thesis sec. 5.3.2 [N]
+
+
+def _exp_hover(rpm: int) -> float:
+    """Measured hover lift [N] at 6000 or 10000 RPM (thesis Fig. 3-4)."""
+    return reference(f"hover_lift_{rpm}_rpm").value
 
 
 def table_lift_drag(table, rpm: float, speeds, aoa: float = 0.0):
@@ -44,14 +48,16 @@ def table_5_1(vehicle) -> list[dict]:
     om = 6000 * np.pi / 30
     t0 = bet_with_bemt_inflow(disk, om, tip_loss=False)[1].thrust
     t1 = bet_with_bemt_inflow(disk, om, tip_loss=True)[1].thrust
+    exp = reference("rotor_thrust_6000_rpm_estimate").value
+    # "experiment": the thesis's rotor-thrust estimate from the measured hover lift
     rows = [
-        {"label": "BET, no tip loss", "ours": float(t0), "thesis": 5.46, "experiment": 4.99,
+        {"label": "BET, no tip loss", "ours": float(t0),
+         "thesis": reference("bet_thrust_6000_rpm_no_tip_loss").value, "experiment": exp,
          "unit": "N"},
-        {"label": "BET, tip loss", "ours": float(t1), "thesis": 5.04, "experiment": 4.99,
+        {"label": "BET, tip loss", "ours": float(t1),
+         "thesis": reference("bet_thrust_6000_rpm_tip_loss").value, "experiment": exp,
          "unit": "N"},
     ]
-    # "experiment": the thesis's rotor-thrust estimate from the measured hover lift (4.47-5.5 N,
-    # mean 4.99 N for a 27.5 % duct share)
     return rows
 
 
@@ -61,8 +67,10 @@ def plot_hover_and_tunnel(out: Path, table) -> tuple[Path, Path, dict]:
     lift = np.array([table_lift_drag(table, x, [0.0])[0][0] for x in rpm])
     f, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(rpm, lift, label="ductuav (aero table)")
-    ax.plot(*zip(*EXP_HOVER, strict=True), "ks", label="experiment (thesis Fig. 3-4)")
-    ax.plot([6000], [THESIS_COUPLED_HOVER_6000], "r^", label="thesis coupled BET-CFD")
+    ax.plot([6000, 10000], [_exp_hover(6000), _exp_hover(10000)], "ks",
+            label="experiment (thesis Fig. 3-4)")
+    ax.plot([6000], [reference("coupled_hover_lift_6000_rpm").value], "r^",
+            label="thesis coupled BET-CFD")
     ax.set_xlabel("fan speed [RPM]")
     ax.set_ylabel("hover lift, both fans [N]")
     ax.grid(alpha=0.3)
@@ -77,7 +85,7 @@ def plot_hover_and_tunnel(out: Path, table) -> tuple[Path, Path, dict]:
         L, D = table_lift_drag(table, rpm_i, V)
         ax[0].plot(V, L, c, label=f"{rpm_i} RPM")
         ax[1].plot(V, D, c, label=f"{rpm_i} RPM")
-    ax[0].plot([0], [13.75], "ks", label="experiment, hover 6000 RPM")
+    ax[0].plot([0], [_exp_hover(6000)], "ks", label="experiment, hover 6000 RPM")
     for a, yl in zip(ax, ("total lift [N]", "net drag [N]"), strict=True):
         a.set_xlabel("tunnel speed [m/s] (AoA 0)")
         a.set_ylabel(yl)
@@ -150,10 +158,8 @@ def report_sections(out: Path, vehicle, table, flow: bool, transition, sweep) ->
                                               title="Table 5-1 procedure")))
     p1, p2, hov = plot_hover_and_tunnel(out, table)
     sections.append(("Hover lift vs RPM (aero table)", [
-        {"RPM": 6000, "ours_N": hov["hover_lift_6000_N"], "experiment_N": 13.75,
-         "error": hov["hover_lift_6000_N"] / 13.75 - 1},
-        {"RPM": 10000, "ours_N": hov["hover_lift_10000_N"], "experiment_N": 35.6,
-         "error": hov["hover_lift_10000_N"] / 35.6 - 1}]))
+        {"RPM": rpm, "ours_N": hov[f"hover_lift_{rpm}_N"], "experiment_N": _exp_hover(rpm),
+         "error": hov[f"hover_lift_{rpm}_N"] / _exp_hover(rpm) - 1} for rpm in (6000, 10000)]))
     sections.append(("Hover lift chart", p1))
     sections.append(("Lift and drag vs tunnel speed", p2))
     sections.append(("Disk fields at 10.7 m/s (table; thesis Figs. 5-8, 5-9)",
