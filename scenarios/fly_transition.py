@@ -25,6 +25,7 @@ from ductuav.dynamics.scenario import plot_simulation
 from ductuav.dynamics.simulate import simulate
 from ductuav.dynamics.vehicle_model import RPM
 from ductuav.io import check_out_dir, provenance, result_folder, write_csv
+from ductuav.record import record_columns
 
 
 def main(argv=None) -> int:
@@ -72,9 +73,10 @@ def main(argv=None) -> int:
             lambda r: r.control[0])], "aft": [v / RPM for v in col(lambda r: r.control[1])]},
         **provenance(model)}
     with result_folder(args.out) as folder:
-        write_csv(folder / "results.csv", sim.columns())
+        record = sim.record("fly_transition")
+        write_csv(folder / "results.csv", record_columns(record))
         folder.meta.update(summary)
-        plot_simulation(sim, folder.path, title="fly_transition (trim-scheduled RPM)")
+        plot_simulation(record, folder.path, title="fly_transition (trim-scheduled RPM)")
     for k in ("target_speed_m_s", "final_airspeed_m_s", "final_pitch_deg", "target_pitch_deg",
               "height_change_m", "max_roll_deg"):
         print(f"{k:>20s}  {summary[k]:.3f}")

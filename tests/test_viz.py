@@ -7,15 +7,18 @@ import numpy as np
 import pytest
 
 from ductuav.errors import ConfigError
-from ductuav.rotor.disk import disk_grid
-from ductuav.vehicle import load_vehicle
-from ductuav.viz.record import (
+from ductuav.record import (
+    RPM_PER_RAD_S,
     FlightRecord,
     euler_to_quat,
     load_results_csv,
     quat_to_dcm,
     quat_to_euler,
+    record_columns,
+    record_from_columns,
 )
+from ductuav.rotor.disk import disk_grid
+from ductuav.vehicle import load_vehicle
 
 NR, NPSI = 16, 128
 
@@ -36,7 +39,7 @@ def synthetic_record(n: int = 50, dt: float = 0.05, disks: bool = True) -> Fligh
     F = np.zeros((n, 2, 3))
     F[:, 0] = np.column_stack([0.3 + 0.1 * t, 0.05 * t, -(9.0 + t)])
     F[:, 1] = np.column_stack([0.2 + 0 * t, -0.05 * t, -(8.5 + 0.5 * t)])
-    rpm = np.column_stack([7000 + 100 * t, 6900 + 50 * t])
+    omega = np.column_stack([7000 + 100 * t, 6900 + 50 * t]) / RPM_PER_RAD_S
     kw = {}
     if disks:
         g = disk_grid(0.01905, 0.119, NR, NPSI)
@@ -48,9 +51,9 @@ def synthetic_record(n: int = 50, dt: float = 0.05, disks: bool = True) -> Fligh
                                        * np.ones((n, 2, NR, 1)))
     return FlightRecord(t=t, pos_n=pos, quat_nb=quat, vel_b=vel, rates_b=rates, fan_force_b=F,
                         body_force_b=np.column_stack([-0.5 - 0 * t, 0 * t, -0.2 * t]),
-                        rpm=rpm, power_W=300 + 10 * t, fan_names=("front", "aft"),
-                        effectors=np.column_stack([np.degrees(theta), 0 * t]),
-                        effector_names=("vane_common_deg", "vane_diff_deg"),
+                        omega=omega, power_W=300 + 10 * t, fan_names=("front", "aft"),
+                        effectors=np.column_stack([theta, 0 * t]),
+                        effector_names=("vane_common_rad", "vane_diff_rad"),
                         series={"climb_rate_m_s": 1.0 + 0 * t}, **kw)
 
 
@@ -97,12 +100,14 @@ def test_csv_reader_uses_present_columns(tmp_path, vehicle):
     assert rec.fan_names == ("front", "aft") and rec.n == 20
     np.testing.assert_allclose(np.degrees(rec.euler()[0]), [0, -5, 30], atol=1e-9)
     np.testing.assert_allclose(rec.rates_b[0], [0, np.radians(2), 0])
-    np.testing.assert_allclose(rec.rpm[3], [7000, 6900])
+    np.testing.assert_allclose(rec.omega[3] * RPM_PER_RAD_S, [7000, 6900])
     tilt = np.radians(5)
     np.testing.assert_allclose(rec.fan_force_b[0, 0], 9 * np.array([np.sin(tilt), 0,
                                                                    -np.cos(tilt)]))
-    assert rec.effector_names == ("vane_common_deg", "tilt_deg")
-    assert "rpm_cmd_front" in rec.series and "thrust_front_N" in rec.series
+    assert rec.effector_names == ("vane_common_rad", "tilt_rad")     # SI inside
+    np.testing.assert_allclose(rec.effectors[0], np.radians([3, 5]))
+    np.testing.assert_allclose(rec.series["omega_cmd_front_rad_s"], 7000 / RPM_PER_RAD_S)
+    assert "thrust_front_N" in rec.series
     np.testing.assert_allclose(rec.airspeed, 1.2)
     np.testing.assert_allclose(rec.altitude[-1], 0.95)
 
@@ -128,6 +133,26 @@ def test_csv_quaternion_columns(tmp_path):
     p = tmp_path / "q.csv"
     _write_csv(p, cols)
     np.testing.assert_allclose(load_results_csv(p).euler()[2], [0.1, 0.2, 0.3], atol=1e-9)
+
+
+def test_record_columns_round_trip_in_display_units(tmp_path, vehicle):
+    """The file boundary: record_columns writes degrees/RPM named in the columns, reading them
+    back gives the SI record again."""
+    rec = synthetic_record(disks=False)
+    cols = record_columns(rec)
+    assert list(cols)[:13] == ["time_s", "north_m", "east_m", "down_m", "roll_deg",
+                               "pitch_deg", "yaw_deg", "u_m_s", "v_m_s", "w_m_s", "p_dps",
+                               "q_dps", "r_dps"]
+    np.testing.assert_allclose(cols["rpm_front"][-1], 7000 + 100 * rec.t[-1], rtol=1e-12)
+    np.testing.assert_allclose(cols["vane_common_deg"][-1], -10.0, rtol=1e-12)
+    np.testing.assert_allclose(cols["pitch_deg"][-1], -10.0, rtol=1e-12)
+    back = record_from_columns(cols, vehicle)
+    for name in ("pos_n", "quat_nb", "vel_b", "rates_b", "fan_force_b", "body_force_b",
+                 "omega", "power_W", "effectors"):
+        np.testing.assert_allclose(getattr(back, name), getattr(rec, name), rtol=1e-12,
+                                   atol=1e-12, err_msg=name)
+    assert back.effector_names == rec.effector_names
+    np.testing.assert_allclose(back.series["climb_rate_m_s"], 1.0)
 
 
 # ---------------------------------------------------------------------- rerun round trip
@@ -197,7 +222,7 @@ def test_rerun_recording_round_trip(tmp_path, vehicle):
     np.testing.assert_allclose(vec[0], thrust[k, 0] * scale, rtol=1e-6)
     np.testing.assert_allclose(vec[0], [0, 0, rec.fan_force_b[k, 0, 2] * scale], atol=1e-7)
     rpm = _at_time(ents["series/rpm/front"], "Scalars:scalars", t1)
-    np.testing.assert_allclose(rpm, [rec.rpm[k, 0]])
+    np.testing.assert_allclose(rpm, [rec.omega[k, 0] * RPM_PER_RAD_S])
     h = _at_time(ents["series/altitude/height"], "Scalars:scalars", t1)
     np.testing.assert_allclose(h, [1.0], rtol=1e-12)
     tr = _at_time(ents["world/vehicle"], "Transform3D:translation", t1)

@@ -45,7 +45,7 @@ def _demo_files(folder, shown: Path, model, speed, intervals, flow, say) -> dict
     from .ocp.config import TransitionProblem
     from .ocp.transition import solve_transition, write_results
     from .report import build_report
-    from .viz.flight import record_from_sim, write_rerun
+    from .viz.flight import with_disk_fields, write_rerun
 
     out = folder.path
     sweep = trim_sweep(model, np.arange(0.0, 25.01, 1.0))
@@ -65,12 +65,13 @@ def _demo_files(folder, shown: Path, model, speed, intervals, flow, say) -> dict
         f"{'within' if res.within_tolerance else 'NOT within'} tolerance open loop, "
         f"{'within' if res.within_tolerance_closed else 'NOT within'} closed loop")
     if res.resim is not None:
-        record = record_from_sim(res.resim.columns(), model.vehicle, model.table)
+        record = with_disk_fields(res.resim.record("demo transition, open loop"), model.table)
         write_rerun(record, model.vehicle, "save", out / "transition.rrd")
         say(f"rerun replay: {shown / 'transition.rrd'} (open with "
             f"`rerun {shown / 'transition.rrd'}`)")
     build_report(out / "report", vehicle=model.vehicle, table=model.table,
-                 flow=flow, transition=res.resim, sweep=sweep)
+                 flow=flow, transition=res.resim.record() if res.resim is not None else None,
+                 sweep=sweep)
     say(f"report: {shown / 'report' / 'summary.md'}")
     return {"hover_rpm_front": hover.rpm_front, "hover_rpm_aft": hover.rpm_aft,
             "hover_power_W": hover.power_W, "max_trimmed_speed_m_s": v_max,

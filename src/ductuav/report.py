@@ -133,7 +133,7 @@ def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
     """Write the PNGs and ``summary.md`` into ``out_dir`` (one atomic result folder); returns
     the summary path.
 
-    transition: an object with ``columns()`` (simulator-style) for the history plot;
+    transition: a :class:`~ductuav.record.FlightRecord` for the history plot;
     sweep: a TrimSweep (ductuav.dynamics.trim) for the trim curves.
     """
     from .dynamics.vehicle_model import default_table_path
@@ -174,10 +174,8 @@ def report_sections(out: Path, vehicle, table, flow: bool, transition, sweep) ->
         pngs = [f for f in files if str(f).endswith(".png")]
         sections.append(("Trim sweep", pngs[0] if pngs else "no plot"))
     if transition is not None:
-        from .viz.record import record_from_columns
-        rec = record_from_columns(transition.columns(), vehicle)
-        sections.append(("Transition", fig.plot_time_histories(out / "transition.png", rec,
-                                                               title="hover to cruise")))
+        sections.append(("Transition", fig.plot_time_histories(
+            out / "transition.png", transition, title="hover to cruise")))
     return fig.write_markdown_summary(out / "summary.md", sections,
                                       title="ductuav report: D1A validation and flight")
 

@@ -116,7 +116,7 @@ def cmd_simulate(args) -> int:
           f"{-s.x[-1, 2]:.2f} m, airspeed {s.outputs['airspeed'][-1]:.2f} m/s")
     with result_folder(args.out) as folder:
         add_results(folder, res, plots=not args.no_plots)
-        log_rerun(args, folder, rrd, s.columns(), model)
+        log_rerun(args, folder, rrd, s.record(sc.source), model)
     outside = rrd is not None and not rrd.absolute().is_relative_to(folder.final)
     print("wrote " + ", ".join(str(f) for f in [*folder.files, *([rrd] if outside else [])]))
     return 0
@@ -130,18 +130,17 @@ def rerun_path(args):
     return check_out_file(args.rrd, "--rrd")
 
 
-def log_rerun(args, folder, rrd, columns, model, default_name: str = "flight.rrd") -> None:
+def log_rerun(args, folder, rrd, record, model, default_name: str = "flight.rrd") -> None:
     """``--rerun``: spawn/connect a viewer, or save ``rrd`` (default: into the result folder)."""
     if not args.rerun:
         return
-    from ..viz.flight import record_from_sim, write_rerun
+    from ..viz.flight import with_disk_fields, write_rerun
     path = None
     if args.rerun == "save":
         path = rrd.absolute() if rrd is not None else folder / default_name
         if path.is_relative_to(folder.final):          # inside --out: into the new folder
             path = folder / path.relative_to(folder.final)
-    write_rerun(record_from_sim(columns, model.vehicle, model.table), model.vehicle,
-                args.rerun, path)
+    write_rerun(with_disk_fields(record, model.table), model.vehicle, args.rerun, path)
 
 
 def add_rerun_options(sp) -> None:
@@ -169,8 +168,8 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
 def cmd_replay(args) -> int:
     """Replay a results CSV in rerun: geometry, pose, trail, force arrows, disk fields,
     time series."""
+    from ..record import load_results_csv
     from ..vehicle import load_vehicle
-    from ..viz.record import load_results_csv
     from ..viz.rerun_log import (
         FORCE_SCALE,
         close_recording,

@@ -35,7 +35,8 @@ def cmd_optimize(args) -> int:
     with result_folder(args.out) as folder:
         add_results(folder, res, model, plots=not args.no_plots)
         if res.resim is not None:
-            log_rerun(args, folder, rrd, res.resim.columns(), model, "transition.rrd")
+            log_rerun(args, folder, rrd, res.resim.record(prob.source), model,
+                      "transition.rrd")
     files = folder.files
     s = res.summary()
     if failed is not None:

@@ -56,6 +56,7 @@ import numpy as np
 
 from ..config import Section, load_toml
 from ..io import ResultFolder, provenance, pyplot, result_folder, write_csv, write_json
+from ..record import FlightRecord, record_columns
 from .rigid_body import N_STATE
 from .simulate import CHANNELS, Doublet, RateSAS, Schedule, SimResult, Step, simulate
 from .turbulence import W20_LEVELS, DrydenTurbulence
@@ -331,19 +332,21 @@ def write_results(result: ScenarioResult, out_dir, *, plots: bool = True) -> lis
 
 def add_results(folder: ResultFolder, result: ScenarioResult, *, plots: bool = True) -> None:
     """Write a simulation's files into an open result folder."""
-    write_csv(folder / "results.csv", result.sim.columns())
+    record = result.sim.record(result.scenario.source)
+    write_csv(folder / "results.csv", record_columns(record))
     folder.meta.update({
         "scenario": result.scenario.raw, "scenario_file": result.scenario.source,
         **provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
         "quat_norm_error": result.sim.quat_norm_error,
         "trim": result.trim.to_dict() if result.trim is not None else None})
     if plots:
-        plot_simulation(result.sim, folder.path, title=result.scenario.name)
+        plot_simulation(record, folder.path, title=result.scenario.name)
 
 
-def plot_simulation(sim: SimResult, out_dir, title: str = "") -> list[Path]:
+def plot_simulation(record: FlightRecord, out_dir, title: str = "") -> list[Path]:
+    """states.png and trajectory.png of a flight (display units in the axes)."""
     plt = pyplot()
-    c = sim.columns()
+    c = record_columns(record)
     t = c["time_s"]
     fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
     groups = [("attitude [deg]", ("roll_deg", "pitch_deg", "yaw_deg")),

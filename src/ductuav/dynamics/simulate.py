@@ -28,6 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
+from ..record import FlightRecord
 from .rigid_body import N_STATE, QUAT
 from .vehicle_model import N_CONTROL, FlightModel
 
@@ -281,29 +282,27 @@ class SimResult:
     finite: bool
     jit: bool
 
-    def columns(self) -> dict[str, np.ndarray]:
-        """Edge-unit columns for the results CSV (units in the names)."""
+    def record(self, source: str = "simulation") -> FlightRecord:
+        """The flight as an SI :class:`~ductuav.record.FlightRecord` (fans front, aft): the
+        state, the controls (vanes and tilt as effectors, the commanded fan speeds, gusts,
+        airspeed, AoA, thrust and power per fan as series) and the loads."""
         x, u, o = self.x, self.u, self.outputs
-        d = np.degrees
-        rpm = 30.0 / np.pi
-        cols = {"time_s": self.t, "north_m": x[:, 0], "east_m": x[:, 1], "down_m": x[:, 2],
-                "roll_deg": d(o["phi"]), "pitch_deg": d(o["theta"]), "yaw_deg": d(o["psi"]),
-                "u_m_s": x[:, 7], "v_m_s": x[:, 8], "w_m_s": x[:, 9], "p_dps": d(x[:, 10]),
-                "q_dps": d(x[:, 11]), "r_dps": d(x[:, 12]), "rpm_front": x[:, 13] * rpm,
-                "rpm_aft": x[:, 14] * rpm, "rpm_cmd_front": u[:, 0] * rpm,
-                "rpm_cmd_aft": u[:, 1] * rpm, "vane_common_deg": d(u[:, 2]),
-                "vane_diff_deg": d(u[:, 3]), "tilt_deg": d(o["tilt"]),
-                "airspeed_m_s": o["airspeed"], "alpha_deg": d(o["alpha"]),
-                "thrust_front_N": o["thrust_front"], "thrust_aft_N": o["thrust_aft"],
-                "power_front_W": o["power_front"], "power_aft_W": o["power_aft"],
-                "power_W": o["power"], "gust_u_m_s": self.wind_b[:, 0],
-                "gust_v_m_s": self.wind_b[:, 1], "gust_w_m_s": self.wind_b[:, 2],
-                "climb_rate_m_s": -np.gradient(x[:, 2], self.t) if len(self.t) > 1
-                else np.zeros(1)}
-        for owner in ("front", "aft", "body"):
-            for c in "xyz":
-                cols[f"F{c}_{owner}_N"] = o[f"F{c}_{owner}"]
-        return cols
+        fans = ("front", "aft")
+        climb = -np.gradient(x[:, 2], self.t) if len(self.t) > 1 else np.zeros(1)
+        series = {"omega_cmd_front_rad_s": u[:, 0], "omega_cmd_aft_rad_s": u[:, 1],
+                  "airspeed_m_s": o["airspeed"], "alpha_rad": o["alpha"],
+                  "thrust_front_N": o["thrust_front"], "thrust_aft_N": o["thrust_aft"],
+                  "power_front_W": o["power_front"], "power_aft_W": o["power_aft"],
+                  "gust_u_m_s": self.wind_b[:, 0], "gust_v_m_s": self.wind_b[:, 1],
+                  "gust_w_m_s": self.wind_b[:, 2], "climb_rate_m_s": climb}
+        force = {f: np.column_stack([o[f"F{c}_{f}"] for c in "xyz"]) for f in (*fans, "body")}
+        return FlightRecord(
+            t=self.t, pos_n=x[:, 0:3], quat_nb=x[:, QUAT], vel_b=x[:, 7:10],
+            rates_b=x[:, 10:13], fan_force_b=np.stack([force[f] for f in fans], axis=1),
+            body_force_b=force["body"], omega=x[:, 13:15], power_W=o["power"],
+            fan_names=fans, effectors=np.column_stack([u[:, 2], u[:, 3], o["tilt"]]),
+            effector_names=("vane_common_rad", "vane_diff_rad", "tilt_rad"), series=series,
+            source=source)
 
 
 def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, signals=(),

@@ -71,6 +71,7 @@ import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
 from ..io import provenance, pyplot, result_folder, write_csv
+from ..record import record_columns
 from .config import TransitionProblem
 
 LON_STATES: tuple[str, ...] = ("north", "down", "theta", "u", "w", "q", "omega_front",
@@ -897,10 +898,11 @@ def _simulator(model, h, sas):
 
 # --- output files ---------------------------------------------------------------------------------
 def ocp_columns(model, res: TransitionResult) -> dict[str, np.ndarray]:
-    """Node columns with the simulator's names (:meth:`SimResult.columns`) plus energy_J."""
+    """Node columns with the simulator's names (:func:`ductuav.record.record_columns`) plus
+    energy_J."""
     N = res.intervals
     sr = _sim_result(model, res.t, res.states_full, res.controls, res.final_time_s / N)
-    cols = sr.columns()
+    cols = record_columns(sr.record("OCP nodes"))
     dt = res.final_time_s / N
     e = np.concatenate([[0.0], np.cumsum(0.5 * (res.power[:-1] + res.power[1:]) * dt)])
     cols["energy_J"] = e
@@ -923,9 +925,10 @@ def add_results(folder, result: TransitionResult, model=None, *, plots: bool = T
     if model is not None:
         write_csv(folder / "ocp.csv", ocp_columns(model, result))
     if result.resim is not None:
-        write_csv(folder / "resim.csv", result.resim.columns())
+        write_csv(folder / "resim.csv", record_columns(result.resim.record()))
     if result.resim_closed is not None:
-        write_csv(folder / "resim_closed_loop.csv", result.resim_closed.columns())
+        write_csv(folder / "resim_closed_loop.csv",
+                  record_columns(result.resim_closed.record()))
     meta = {"summary": result.summary(), "problem": result.problem.to_dict(),
             "problem_file": result.problem.raw}
     if model is not None:
@@ -941,7 +944,7 @@ def add_results(folder, result: TransitionResult, model=None, *, plots: bool = T
 def plot_transition(model, res: TransitionResult, out_dir) -> list[Path]:
     plt = pyplot()
     c = ocp_columns(model, res)
-    r = res.resim.columns() if res.resim is not None else None
+    r = record_columns(res.resim.record()) if res.resim is not None else None
     t = c["time_s"]
     fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
     groups = [("height [m]", ("down_m",), -1.0), ("pitch [deg]", ("pitch_deg",), 1.0),

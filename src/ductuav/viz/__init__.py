@@ -1,9 +1,6 @@
-"""Viewers: the FlightRecord data contract, rerun logging and matplotlib report figures.
+"""Viewers of :class:`ductuav.record.FlightRecord`: rerun logging and matplotlib report figures.
 
-Imports flow one way: ``record`` (numpy only) <- ``rerun_log`` (rerun) and ``report``
-(matplotlib, Agg). Nothing in the physics packages imports this one.
+Imports flow one way: ``ductuav.record`` (numpy only) <- ``rerun_log`` (rerun) and ``report``
+(matplotlib, Agg). Nothing in the physics packages imports this one. Display units (degrees,
+RPM) are made here, at the plot.
 """
-
-from .record import FlightRecord, load_results_csv, record_from_columns
-
-__all__ = ["FlightRecord", "load_results_csv", "record_from_columns"]

@@ -11,25 +11,25 @@ from pathlib import Path
 
 import numpy as np
 
-from .record import FlightRecord, record_from_columns
+from ..errors import ConfigError
+from ..record import FlightRecord
 
 
-def record_from_sim(columns: dict, vehicle, table=None, disk_every: int = 10) -> FlightRecord:
-    """A :class:`FlightRecord` from simulator-style columns (``SimResult.columns()``), with
-    table disk fields when ``table`` is given (needs airspeed_m_s, alpha_deg, rpm_* columns)."""
-    rec = record_from_columns(columns, vehicle)
-    if table is None:
-        return rec
-    idx = np.arange(0, rec.n, max(1, int(disk_every)))
-    om_f = np.asarray(columns["rpm_front"], float)[idx] * np.pi / 30.0
-    k = np.asarray(columns["rpm_aft"], float)[idx] * np.pi / 30.0 / om_f
-    mu = np.asarray(columns["airspeed_m_s"], float)[idx] / (om_f * table.radius)
-    alpha = np.radians(np.asarray(columns["alpha_deg"], float)[idx])
+def with_disk_fields(record: FlightRecord, table, disk_every: int = 10) -> FlightRecord:
+    """The record with the aero table's disk fields at every ``disk_every``-th step's operating
+    point (needs the series ``alpha_rad``; airspeed from :attr:`FlightRecord.airspeed`)."""
+    if "alpha_rad" not in record.series:
+        raise ConfigError(f"{record.source}: no 'alpha_rad' series for the table's disk fields")
+    idx = np.arange(0, record.n, max(1, int(disk_every)))
+    om_f = record.omega[idx, 0]
+    k = record.omega[idx, 1] / om_f
+    mu = record.airspeed[idx] / (om_f * table.radius)
+    alpha = record.series["alpha_rad"][idx]
     speed, blade_alpha = table.disk_fields(mu, alpha, k, om_f)
-    full_s = np.full((rec.n,) + speed.shape[1:], np.nan)
+    full_s = np.full((record.n,) + speed.shape[1:], np.nan)
     full_a = np.full_like(full_s, np.nan)
     full_s[idx], full_a[idx] = speed, blade_alpha
-    return dataclasses.replace(rec, inflow_speed=full_s, blade_alpha=full_a)
+    return dataclasses.replace(record, inflow_speed=full_s, blade_alpha=full_a)
 
 
 def write_rerun(record: FlightRecord, vehicle, mode: str = "save", path=None,

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..io import pyplot
+from ..record import RPM_PER_RAD_S, display_name
 from ..rotor.disk import DiskGrid
 
 
@@ -161,7 +162,7 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
                                          (record.airspeed, "airspeed", {"ls": "--"})])
     w = np.degrees(record.rates_b)
     panel(ax[3], "body rates [deg/s]", [(w[:, 0], "p"), (w[:, 1], "q"), (w[:, 2], "r")])
-    panel(ax[4], "fan speed [RPM]", [(record.rpm[:, i], n)
+    panel(ax[4], "fan speed [RPM]", [(record.omega[:, i] * RPM_PER_RAD_S, n)
                                      for i, n in enumerate(record.fan_names)])
     F = record.fan_force_b
     panel(ax[5], "force [N]", [*[(-F[:, i, 2], f"-Fz {n} (rotor)")
@@ -170,8 +171,8 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
                                  for i, n in enumerate(record.fan_names)],
                                (record.body_force_b[:, 0], "Fx body aero", {"ls": ":"}),
                                (-record.body_force_b[:, 2], "-Fz body aero", {"ls": ":"})])
-    eff = [] if record.effectors is None else [(record.effectors[:, j], n)
-                                               for j, n in enumerate(record.effector_names)]
+    eff = [] if record.effectors is None else [
+        display_name(n, record.effectors[:, j])[::-1] for j, n in enumerate(record.effector_names)]
     panel(ax[6], "effectors (units in legend)", eff)
     if not eff:
         ax[6].text(0.5, 0.5, "no effectors in record", ha="center", transform=ax[6].transAxes)

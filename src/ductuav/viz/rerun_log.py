@@ -1,4 +1,4 @@
-"""Log a vehicle and a :class:`~ductuav.viz.record.FlightRecord` to rerun (rerun-sdk 0.41).
+"""Log a vehicle and a :class:`~ductuav.record.FlightRecord` to rerun (rerun-sdk 0.41).
 
 Entity paths are the transform tree (SI units, body axes x forward, y right, z down; world NED)::
 
@@ -41,8 +41,8 @@ import numpy as np
 import rerun as rr
 
 from ..errors import ConfigError
+from ..record import RPM_PER_RAD_S, FlightRecord, display_name
 from ..rotor.disk import DiskGrid, disk_grid, hub_to_body
-from .record import FlightRecord
 
 TIMELINE = "time"
 APP_ID = "ductuav"
@@ -349,13 +349,14 @@ def time_series(record: FlightRecord) -> dict[str, tuple[np.ndarray, str]]:
     for k, nm in enumerate("pqr"):
         out[f"series/rates/{nm}"] = (np.degrees(record.rates_b[:, k]), f"{nm} [deg/s]")
     for i, nm in enumerate(record.fan_names):
-        out[f"series/rpm/{nm}"] = (record.rpm[:, i], f"rpm {nm} [RPM]")
+        out[f"series/rpm/{nm}"] = (record.omega[:, i] * RPM_PER_RAD_S, f"rpm {nm} [RPM]")
         out[f"series/force/thrust_{nm}"] = (np.linalg.norm(record.fan_force_b[:, i], axis=1),
                                             f"|F| {nm} [N]")
     for j, nm in enumerate(record.effector_names):
-        out[f"series/effectors/{nm}"] = (record.effectors[:, j], nm)
+        nm, v = display_name(nm, record.effectors[:, j])
+        out[f"series/effectors/{nm}"] = (v, nm)
     out["series/power/total"] = (record.power_W, "power [W]")
-    for nm, v in record.series.items():
+    for nm, v in (display_name(*kv) for kv in record.series.items()):
         out[f"series/extra/{nm}"] = (v, nm)
     return {k: v for k, v in out.items() if np.any(np.isfinite(v[0]))}
 

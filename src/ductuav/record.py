@@ -1,6 +1,7 @@
-"""The data contract between the simulators and the viewers: :class:`FlightRecord`.
+"""The flight record: the one flight-path object from the simulators to the viewers and files.
 
-A FlightRecord is a finished flight, plain arrays only, SI inside:
+A :class:`FlightRecord` is a finished flight, plain arrays only, SI throughout (names of
+series and effectors carry their SI unit: ``alpha_rad``, ``omega_cmd_front_rad_s``):
 
 ==============  ===========================  ==============================================
 field           shape                        meaning
@@ -13,22 +14,23 @@ vel_b           (N, 3)                       velocity (u, v, w), body axes [m/s]
 rates_b         (N, 3)                       angular rates (p, q, r), body axes [rad/s]
 fan_force_b     (N, nfan, 3)                 force of the air on each rotor, body axes [N]
 body_force_b    (N, 3)                       ducts + fuselage aero force, body axes [N]
-rpm             (N, nfan)                    fan speed [RPM]
+omega           (N, nfan)                    fan speed [rad/s]
 power_W         (N,)                         total shaft power [W]
 fan_names       (nfan,) str                  fan names as in the vehicle ("front", "aft")
-effectors       (N, m) or None               other effectors, units in effector_names
-effector_names  (m,) str                     e.g. ("vane_common_deg", "tilt_deg")
+effectors       (N, m) or None               other effectors, SI units in effector_names
+effector_names  (m,) str                     e.g. ("vane_common_rad", "tilt_rad")
 inflow_speed    (N, nfan, nr, npsi) or None  inflow speed at the BET elements [m/s]
 blade_alpha     (N, nfan, nr, npsi) or None  blade angle of attack at the elements [rad]
-series          dict[str, (N,)]              extra time series, units in the names
+series          dict[str, (N,)]              extra time series, SI units in the names
 source          str                          where the record came from (file, run id)
 ==============  ===========================  ==============================================
 
 The disk fields follow :func:`ductuav.rotor.disk.disk_grid` (element (i, j) at r_i, psi_j);
 rows that were not computed may hold NaN. Body axes x forward, y right, z down; earth NED.
 
-:func:`load_results_csv` reads the simulator's ``results.csv`` (units in the column names) into a
-FlightRecord.
+:func:`record_columns` is the file boundary out: the results-CSV columns in display units
+(degrees, RPM, named in the columns); :func:`record_from_columns` / :func:`load_results_csv`
+the way back in. :func:`display_name` maps one SI series to its display name and values.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
+from .errors import ConfigError
 
 RPM_PER_RAD_S = 30.0 / np.pi
 
@@ -56,7 +58,7 @@ class FlightRecord:
     rates_b: np.ndarray
     fan_force_b: np.ndarray
     body_force_b: np.ndarray
-    rpm: np.ndarray
+    omega: np.ndarray
     power_W: np.ndarray
     fan_names: tuple[str, ...] = ("front", "aft")
     effectors: np.ndarray | None = None
@@ -95,7 +97,7 @@ class FlightRecord:
             raise ConfigError(f"FlightRecord.fan_names must be unique and non-empty: {names}")
         for name, shape in (("pos_n", (n, 3)), ("quat_nb", (n, 4)), ("vel_b", (n, 3)),
                             ("rates_b", (n, 3)), ("fan_force_b", (n, nfan, 3)),
-                            ("body_force_b", (n, 3)), ("rpm", (n, nfan)), ("power_W", (n,))):
+                            ("body_force_b", (n, 3)), ("omega", (n, nfan)), ("power_W", (n,))):
             arr(name, shape)
         q = self.quat_nb
         qn = np.linalg.norm(q, axis=1)
@@ -306,12 +308,12 @@ def record_from_columns(columns: Mapping[str, np.ndarray], vehicle=None,
     fan_names = tuple(fan_names)
     n, nfan = t.size, len(fan_names)
 
-    rpm = np.full((n, nfan), np.nan)
+    omega = np.full((n, nfan), np.nan)
     F = np.zeros((n, nfan, 3))
     tilt_col = np.radians(cols["tilt_deg"]) if "tilt_deg" in cols else None
     for i, name in enumerate(fan_names):
         if f"rpm_{name}" in cols:
-            rpm[:, i] = take(f"rpm_{name}")
+            omega[:, i] = take(f"rpm_{name}") / RPM_PER_RAD_S
         comp = [f"F{a}_{name}_N" for a in "xyz"]
         if all(c in cols for c in comp):
             F[:, i] = np.column_stack([take(c) for c in comp])
@@ -336,9 +338,71 @@ def record_from_columns(columns: Mapping[str, np.ndarray], vehicle=None,
 
     enames = tuple(c for c in cols if c.startswith(EFFECTOR_PREFIXES) and c not in used)
     used.update(enames)
-    eff = np.column_stack([cols[c] for c in enames]) if enames else None
-    series = {k: v for k, v in cols.items() if k not in used}
+    eff = dict(si_name(c, cols[c]) for c in enames)
+    series = dict(si_name(k, v) for k, v in cols.items() if k not in used)
     return FlightRecord(t=t, pos_n=pos, quat_nb=quat, vel_b=vel, rates_b=rates,
-                        fan_force_b=F, body_force_b=Fb, rpm=rpm, power_W=power,
-                        fan_names=fan_names, effectors=eff, effector_names=enames,
-                        series=series, source=str(source))
+                        fan_force_b=F, body_force_b=Fb, omega=omega, power_W=power,
+                        fan_names=fan_names,
+                        effectors=np.column_stack(list(eff.values())) if eff else None,
+                        effector_names=tuple(eff), series=series, source=str(source))
+
+
+# ---------------------------------------------------------------------- display units
+def display_name(name: str, values) -> tuple[str, np.ndarray]:
+    """An SI series as shown in files and plots: ``omega_X_rad_s`` -> ``rpm_X`` [RPM],
+    ``X_rad_s`` -> ``X_dps`` [deg/s], ``X_rad`` -> ``X_deg``; anything else unchanged."""
+    v = np.asarray(values, dtype=float)
+    if name.startswith("omega_") and name.endswith("_rad_s"):
+        return "rpm_" + name[6:-6], v * RPM_PER_RAD_S
+    if name.endswith("_rad_s"):
+        return name[:-6] + "_dps", np.degrees(v)
+    if name.endswith("_rad"):
+        return name[:-4] + "_deg", np.degrees(v)
+    return name, v
+
+
+def si_name(name: str, values) -> tuple[str, np.ndarray]:
+    """The inverse of :func:`display_name` (``rpm_X`` -> ``omega_X_rad_s``, ``X_dps`` ->
+    ``X_rad_s``, ``X_deg`` -> ``X_rad``)."""
+    v = np.asarray(values, dtype=float)
+    if name.startswith("rpm_"):
+        return f"omega_{name[4:]}_rad_s", v / RPM_PER_RAD_S
+    if name.endswith("_dps"):
+        return name[:-4] + "_rad_s", np.radians(v)
+    if name.endswith("_deg"):
+        return name[:-4] + "_rad", np.radians(v)
+    return name, v
+
+
+#: column groups of the results CSV, in order (a trailing "_" is a prefix); others go last
+_CSV_ORDER = ("time_s", "north_m", "east_m", "down_m", "roll_deg", "pitch_deg", "yaw_deg",
+              "u_m_s", "v_m_s", "w_m_s", "p_dps", "q_dps", "r_dps", "rpm_", "vane_", "tilt_",
+              "airspeed_", "alpha_", "thrust_", "power_", "gust_", "climb_", "F")
+
+
+def _csv_rank(name: str) -> int:
+    return next((i for i, p in enumerate(_CSV_ORDER)
+                 if name == p or (p.endswith("_") or p == "F") and name.startswith(p)),
+                len(_CSV_ORDER))
+
+
+def record_columns(record: FlightRecord) -> dict[str, np.ndarray]:
+    """The results-CSV columns of a record, display units named in the columns (degrees,
+    deg/s, RPM): the file boundary (:func:`record_from_columns` reads them back)."""
+    d = np.degrees
+    eul = d(record.euler())
+    cols = {"time_s": record.t, "north_m": record.pos_n[:, 0], "east_m": record.pos_n[:, 1],
+            "down_m": record.pos_n[:, 2], "roll_deg": eul[:, 0], "pitch_deg": eul[:, 1],
+            "yaw_deg": eul[:, 2], "u_m_s": record.vel_b[:, 0], "v_m_s": record.vel_b[:, 1],
+            "w_m_s": record.vel_b[:, 2], "p_dps": d(record.rates_b[:, 0]),
+            "q_dps": d(record.rates_b[:, 1]), "r_dps": d(record.rates_b[:, 2])}
+    for i, f in enumerate(record.fan_names):
+        cols[f"rpm_{f}"] = record.omega[:, i] * RPM_PER_RAD_S
+    for j, e in enumerate(record.effector_names):
+        cols.update([display_name(e, record.effectors[:, j])])
+    cols.update(display_name(k, v) for k, v in record.series.items())
+    cols["power_W"] = record.power_W
+    for i, f in enumerate(record.fan_names):
+        cols.update({f"F{c}_{f}_N": record.fan_force_b[:, i, k] for k, c in enumerate("xyz")})
+    cols.update({f"F{c}_body_N": record.body_force_b[:, k] for k, c in enumerate("xyz")})
+    return {k: cols[k] for k in sorted(cols, key=_csv_rank)}
