@@ -21,11 +21,11 @@ import sys
 import numpy as np
 
 from ductuav.dynamics import RateSAS, Schedule, find_trim, load_flight_model, trim_sweep
-from ductuav.dynamics.scenario import plot_simulation
 from ductuav.dynamics.simulate import simulate
 from ductuav.dynamics.vehicle_model import RPM
 from ductuav.io import check_out_dir, provenance, result_folder, write_csv
 from ductuav.record import record_columns
+from ductuav.viz.figures import plot_simulation
 
 
 def main(argv=None) -> int:

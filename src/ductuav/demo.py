@@ -40,11 +40,11 @@ def run_demo(out_dir="ductuav_demo", *, speed: float = 10.0, intervals: int = 40
 
 def _demo_files(folder, shown: Path, model, speed, intervals, flow, say) -> dict:
     """Write the demo's files into ``folder``; ``shown``: the output path as the user gave it."""
-    from .dynamics.scenario import write_sweep
     from .dynamics.trim import trim_sweep
     from .ocp.config import TransitionProblem
-    from .ocp.transition import solve_transition, write_results
+    from .ocp.transition import solve_transition
     from .report import build_report
+    from .results import write_sweep, write_transition
     from .viz.flight import with_disk_fields, write_rerun
 
     out = folder.path
@@ -58,7 +58,7 @@ def _demo_files(folder, shown: Path, model, speed, intervals, flow, say) -> dict
     problem = TransitionProblem(name="demo_transition", speed_start=0.0, speed_end=target,
                                 intervals=intervals, coarse_intervals=min(15, intervals))
     res = solve_transition(model, problem, raise_on_failure=False)
-    write_results(res, out / "transition", model, plots=True)
+    write_transition(res, out / "transition", model, plots=True)
     say(f"transition 0 -> {target:g} m/s: converged {res.converged}, {res.final_time_s:.2f} s, "
         f"{res.energy_J:.0f} J (naive schedule {res.naive.get('energy_J', float('nan')):.0f} J),"
         f" IPOPT {res.iterations} it in {res.solve_s:.1f} s; re-simulation in-plane "

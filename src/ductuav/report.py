@@ -169,7 +169,7 @@ def report_sections(out: Path, vehicle, table, flow: bool, transition, sweep) ->
         for p in flow_slices(out, vehicle):
             sections.append((f"Flow slices: {p.stem}", p))
     if sweep is not None:
-        from .dynamics.scenario import write_sweep
+        from .results import write_sweep
         files = write_sweep(sweep, out / "trim", plots=True)
         pngs = [f for f in files if str(f).endswith(".png")]
         sections.append(("Trim sweep", pngs[0] if pngs else "no plot"))

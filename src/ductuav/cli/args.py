@@ -12,13 +12,13 @@ from ..errors import ConfigError, DuctUAVError
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
-def finite_float(lo: float, hi: float):
-    """argparse type: a finite float in [lo, hi]; the message names the allowed range."""
-    def parse(text: str) -> float:
+def _number_in(convert, noun: str, lo, hi):
+    """argparse type: ``convert(text)``, finite and in [lo, hi]; the message names the range."""
+    def parse(text: str):
         try:
-            x = float(text)
+            x = convert(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+            raise argparse.ArgumentTypeError(f"not {noun}: {text!r}") from None
         if not math.isfinite(x) or not lo <= x <= hi:
             raise argparse.ArgumentTypeError(f"{x:g} is outside the allowed range "
                                              f"[{lo:g}, {hi:g}]")
@@ -26,17 +26,14 @@ def finite_float(lo: float, hi: float):
     return parse
 
 
+def finite_float(lo: float, hi: float):
+    """argparse type: a finite float in [lo, hi]."""
+    return _number_in(float, "a number", lo, hi)
+
+
 def int_in(lo: int, hi: int):
     """argparse type: an integer in [lo, hi]."""
-    def parse(text: str) -> int:
-        try:
-            n = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-        if not lo <= n <= hi:
-            raise argparse.ArgumentTypeError(f"{n} is outside the allowed range [{lo}, {hi}]")
-        return n
-    return parse
+    return _number_in(int, "an integer", lo, hi)
 
 
 class LazyChoices:

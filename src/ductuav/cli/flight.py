@@ -30,7 +30,7 @@ def cmd_trim(args) -> int:
     climb = np.radians(args.climb_deg)
     turn = np.radians(args.turn_rate_dps)
     if args.sweep is not None:
-        from ..dynamics.scenario import write_sweep
+        from ..results import write_sweep
         sw = trim_sweep(model, args.sweep, climb, turn, tilt=np.radians(args.tilt_deg),
                         optimise=args.optimise)
         files = write_sweep(sw, args.out, model, plots=not args.no_plots)
@@ -95,8 +95,9 @@ def add_trim_parser(subparsers) -> argparse.ArgumentParser:
 def cmd_simulate(args) -> int:
     import numpy as np
 
-    from ..dynamics.scenario import add_results, load_scenario, run_scenario, write_sweep
+    from ..dynamics.scenario import load_scenario, run_scenario
     from ..dynamics.vehicle_model import load_flight_model
+    from ..results import add_simulation, write_sweep
     check_out_dir(args.out)
     rrd = rerun_path(args)
     sc = load_scenario(args.scenario)
@@ -115,7 +116,7 @@ def cmd_simulate(args) -> int:
           f"final pitch {np.degrees(s.outputs['theta'][-1]):.2f} deg, height "
           f"{-s.x[-1, 2]:.2f} m, airspeed {s.outputs['airspeed'][-1]:.2f} m/s")
     with result_folder(args.out) as folder:
-        add_results(folder, res, plots=not args.no_plots)
+        add_simulation(folder, res, plots=not args.no_plots)
         log_rerun(args, folder, rrd, s.record(sc.source), model)
     outside = rrd is not None and not rrd.absolute().is_relative_to(folder.final)
     print("wrote " + ", ".join(str(f) for f in [*folder.files, *([rrd] if outside else [])]))

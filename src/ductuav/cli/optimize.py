@@ -16,7 +16,8 @@ def cmd_optimize(args) -> int:
     from ..dynamics.vehicle_model import load_flight_model
     from ..errors import ConvergenceError
     from ..ocp.config import load_problem
-    from ..ocp.transition import add_results, solve_transition
+    from ..ocp.transition import solve_transition
+    from ..results import add_transition
     from .flight import log_rerun, rerun_path
     check_out_dir(args.out)
     rrd = rerun_path(args)
@@ -33,7 +34,7 @@ def cmd_optimize(args) -> int:
             raise                       # e.g. the initial-guess trim sweep failed
         failed, res = exc, exc.result
     with result_folder(args.out) as folder:
-        add_results(folder, res, model, plots=not args.no_plots)
+        add_transition(folder, res, model, plots=not args.no_plots)
         if res.resim is not None:
             log_rerun(args, folder, rrd, res.resim.record(prob.source), model,
                       "transition.rrd")

@@ -6,7 +6,7 @@
     linear         linearize: A, B by AD, modes, stability/control derivatives
     simulate       RK4 step (casadi, optional JIT) rolled out with mapaccum; input signals
     turbulence     Dryden gusts (MIL-F-8785C / MIL-HDBK-1797 low altitude), seeded
-    scenario       TOML scenarios: load_scenario, run_scenario, write_results
+    scenario       TOML scenarios: load_scenario, run_scenario (files: ductuav.results)
 
 Names resolve lazily (``import ductuav.dynamics`` does not import casadi). The
 function ``simulate`` is imported from its module (``from ductuav.dynamics.simulate import
@@ -30,7 +30,6 @@ _EXPORTS = {
     "Schedule": "simulate", "RateSAS": "simulate",
     "DrydenTurbulence": "turbulence",
     "Scenario": "scenario", "load_scenario": "scenario", "run_scenario": "scenario",
-    "write_results": "scenario", "write_sweep": "scenario",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -42,9 +42,8 @@ dotted key)::
     pitch_rpm_per_dps = 0.0   pitch_rpm_per_deg = 0.0   roll_deg_per_dps = 0.0
     roll_deg_per_deg = 0.0    yaw_deg_per_dps = 0.0
 
-Outputs (:func:`write_results`, one atomic folder): ``results.csv`` (units in the column names),
-``run.json`` (the scenario as read, package version, table and vehicle provenance, the trim
-point, every file with its sha256) and PNG plots.
+Outputs: :func:`ductuav.results.write_simulation` (one atomic folder: ``results.csv``,
+``run.json`` with the scenario as read and the provenance, PNG plots).
 """
 
 from __future__ import annotations
@@ -55,8 +54,6 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Section, load_toml
-from ..io import ResultFolder, provenance, pyplot, result_folder, write_csv, write_json
-from ..record import FlightRecord, record_columns
 from .rigid_body import N_STATE
 from .simulate import CHANNELS, Doublet, RateSAS, Schedule, SimResult, Step, simulate
 from .turbulence import W20_LEVELS, DrydenTurbulence
@@ -317,132 +314,3 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
     sim = simulate(model, x0, u0, scenario.duration, scenario.dt, signals=scenario.signals,
                    wind_b=wind, jit=jit, sas=sas)
     return ScenarioResult(scenario, tr, sim, model)
-
-
-# --- writers ----------------------------------------------------------------------------------
-def write_results(result: ScenarioResult, out_dir, *, plots: bool = True) -> list[Path]:
-    """results.csv, run.json and (plots) states.png, trajectory.png in ``out_dir``, written
-    atomically (:func:`ductuav.io.result_folder`); returns the final paths."""
-    if result.sweep is not None:
-        return write_sweep(result.sweep, out_dir, result.model, plots=plots)
-    with result_folder(out_dir) as folder:
-        add_results(folder, result, plots=plots)
-    return folder.files
-
-
-def add_results(folder: ResultFolder, result: ScenarioResult, *, plots: bool = True) -> None:
-    """Write a simulation's files into an open result folder."""
-    record = result.sim.record(result.scenario.source)
-    write_csv(folder / "results.csv", record_columns(record))
-    folder.meta.update({
-        "scenario": result.scenario.raw, "scenario_file": result.scenario.source,
-        **provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
-        "quat_norm_error": result.sim.quat_norm_error,
-        "trim": result.trim.to_dict() if result.trim is not None else None})
-    if plots:
-        plot_simulation(record, folder.path, title=result.scenario.name)
-
-
-def plot_simulation(record: FlightRecord, out_dir, title: str = "") -> list[Path]:
-    """states.png and trajectory.png of a flight (display units in the axes)."""
-    plt = pyplot()
-    c = record_columns(record)
-    t = c["time_s"]
-    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
-    groups = [("attitude [deg]", ("roll_deg", "pitch_deg", "yaw_deg")),
-              ("body rates [deg/s]", ("p_dps", "q_dps", "r_dps")),
-              ("body velocity [m/s]", ("u_m_s", "v_m_s", "w_m_s")),
-              ("fan speed [RPM]", ("rpm_front", "rpm_aft", "rpm_cmd_front", "rpm_cmd_aft")),
-              ("effectors [deg]", ("vane_common_deg", "vane_diff_deg", "tilt_deg")),
-              ("power [W]", ("power_front_W", "power_aft_W", "power_W"))]
-    for a, (lab, keys) in zip(ax.ravel(), groups, strict=True):
-        for k in keys:
-            a.plot(t, c[k], label=k, ls="--" if "cmd" in k else "-")
-        a.set_ylabel(lab)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    for a in ax[-1]:
-        a.set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    p1 = Path(out_dir) / "states.png"
-    fig.savefig(p1, dpi=90)
-    plt.close(fig)
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
-    ax[0].plot(c["east_m"], c["north_m"])
-    ax[0].set_xlabel("east [m]")
-    ax[0].set_ylabel("north [m]")
-    ax[0].axis("equal")
-    ax[0].grid(alpha=0.3)
-    ax[1].plot(t, -c["down_m"], label="height [m]")
-    ax[1].plot(t, c["airspeed_m_s"], label="airspeed [m/s]")
-    ax[1].set_xlabel("time [s]")
-    ax[1].legend()
-    ax[1].grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    p2 = Path(out_dir) / "trajectory.png"
-    fig.savefig(p2, dpi=90)
-    plt.close(fig)
-    return [p1, p2]
-
-
-def sweep_columns(sweep) -> dict[str, np.ndarray]:
-    rows = [r.to_dict() for r in sweep.results]
-    keys = [k for k in rows[0] if k not in ("notes", "method", "converged", "within_limits")] \
-        if rows else ["speed_m_s"]
-    cols = {k: np.array([r[k] for r in rows], float) for k in keys}
-    cols["within_limits"] = np.array([float(r["within_limits"]) for r in rows])
-    return cols
-
-
-def write_sweep(sweep, out_dir, model=None, *, plots: bool = True) -> list[Path]:
-    """trim_sweep.csv, trim_sweep.json (the stop report and provenance), run.json and PNG in
-    ``out_dir``, written atomically; returns the final paths."""
-    with result_folder(out_dir) as folder:
-        add_sweep(folder, sweep, model, plots=plots)
-    return folder.files
-
-
-def add_sweep(folder: ResultFolder, sweep, model=None, *, plots: bool = True) -> None:
-    """Write a trim sweep's files into an open result folder."""
-    cols = sweep_columns(sweep)
-    write_csv(folder / "trim_sweep.csv", cols)
-    meta = {"complete": sweep.complete, "failed_speed_m_s": sweep.failed_speed,
-            "error": sweep.error, "requested_speeds_m_s": list(map(float, sweep.speeds)),
-            "notes": {f"{r.speed:g}": list(r.notes) for r in sweep.results if r.notes}}
-    if model is not None:
-        meta.update(provenance(model))
-    write_json(folder / "trim_sweep.json", meta)
-    folder.meta.update(meta)
-    if plots and sweep.results:
-        plot_sweep(sweep, cols, folder / "trim_sweep.png")
-
-
-def plot_sweep(sweep, cols: dict[str, np.ndarray], path: Path) -> Path:
-    plt = pyplot()
-    v = cols["speed_m_s"]
-    fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-    ax[0, 0].plot(v, cols["theta_deg"], "o-", label="theta")
-    ax[0, 0].plot(v, cols["phi_deg"], "s-", label="phi")
-    ax[0, 0].set_ylabel("attitude [deg]")
-    ax[0, 1].plot(v, cols["rpm_front"], "o-", label="front")
-    ax[0, 1].plot(v, cols["rpm_aft"], "s-", label="aft")
-    ax[0, 1].set_ylabel("fan speed [RPM]")
-    ax[1, 0].plot(v, cols["vane_common_deg"], "o-", label="vane common")
-    ax[1, 0].plot(v, cols["vane_diff_deg"], "s-", label="vane diff")
-    ax[1, 0].plot(v, cols["tilt_deg"], "^-", label="tilt")
-    ax[1, 0].set_ylabel("effectors [deg]")
-    ax[1, 1].plot(v, cols["power_W"], "o-", label="total")
-    ax[1, 1].set_ylabel("shaft power [W]")
-    for a in ax.ravel():
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    for a in ax[1]:
-        a.set_xlabel("airspeed [m/s]")
-    fig.suptitle("trim sweep" + ("" if sweep.complete else
-                                 f" (stopped at {sweep.failed_speed:g} m/s)"))
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path

@@ -2,7 +2,7 @@
 
     config      TransitionProblem (frozen, validated) and load_problem (TOML)
     transition  TransitionOCP (casadi Opti + IPOPT), solve_transition, TransitionResult,
-                the full-model re-simulation check and write_results
+                the full-model re-simulation check (files: ductuav.results)
 
 Names resolve lazily (``import ductuav.ocp`` does not import casadi).
 """
@@ -15,7 +15,7 @@ _EXPORTS = {
     "TransitionProblem": "config", "load_problem": "config",
     "TransitionOCP": "transition", "TransitionResult": "transition",
     "LongitudinalDynamics": "transition", "solve_transition": "transition",
-    "check_transition": "transition", "write_results": "transition",
+    "check_transition": "transition",
     "lift_state": "transition", "restrict_state": "transition", "LON_STATES": "transition",
 }
 

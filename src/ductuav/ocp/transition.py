@@ -64,14 +64,12 @@ from __future__ import annotations
 
 import time as _time
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
-from ..io import provenance, pyplot, result_folder, write_csv
-from ..record import record_columns
+from ..record import FlightRecord
 from .config import TransitionProblem
 
 LON_STATES: tuple[str, ...] = ("north", "down", "theta", "u", "w", "q", "omega_front",
@@ -896,101 +894,16 @@ def _simulator(model, h, sas):
         return Simulator(model, h, jit=True, sas=sas)
 
 
-# --- output files ---------------------------------------------------------------------------------
-def ocp_columns(model, res: TransitionResult) -> dict[str, np.ndarray]:
-    """Node columns with the simulator's names (:func:`ductuav.record.record_columns`) plus
-    energy_J."""
-    N = res.intervals
-    sr = _sim_result(model, res.t, res.states_full, res.controls, res.final_time_s / N)
-    cols = record_columns(sr.record("OCP nodes"))
-    dt = res.final_time_s / N
+def node_record(model, res: TransitionResult) -> FlightRecord:
+    """The OCP's nodes as an SI flight record (the model's outputs at each node) with the
+    energy used so far [J] as the series ``energy_J`` (trapezoidal rule)."""
+    dt = res.final_time_s / res.intervals
+    rec = _sim_result(model, res.t, res.states_full, res.controls, dt).record("OCP nodes")
     e = np.concatenate([[0.0], np.cumsum(0.5 * (res.power[:-1] + res.power[1:]) * dt)])
-    cols["energy_J"] = e
-    return cols
-
-
-def write_results(result: TransitionResult, out_dir, model=None, *, plots: bool = True
-                  ) -> list[Path]:
-    """ocp.csv (nodes), resim.csv / resim_closed_loop.csv (the full-model re-simulations, open
-    and closed loop), the naive comparison and the summary in run.json (with the problem and
-    provenance), PNG plots, as one atomic folder (:func:`ductuav.io.result_folder`). Returns
-    the final paths."""
-    with result_folder(out_dir) as folder:
-        add_results(folder, result, model, plots=plots)
-    return folder.files
-
-
-def add_results(folder, result: TransitionResult, model=None, *, plots: bool = True) -> None:
-    """Write a transition's files into an open :class:`ductuav.io.ResultFolder`."""
-    if model is not None:
-        write_csv(folder / "ocp.csv", ocp_columns(model, result))
-    if result.resim is not None:
-        write_csv(folder / "resim.csv", record_columns(result.resim.record()))
-    if result.resim_closed is not None:
-        write_csv(folder / "resim_closed_loop.csv",
-                  record_columns(result.resim_closed.record()))
-    meta = {"summary": result.summary(), "problem": result.problem.to_dict(),
-            "problem_file": result.problem.raw}
-    if model is not None:
-        meta.update(provenance(model))
-    if result.trim_start is not None:
-        meta["trim_start"] = result.trim_start.to_dict()
-        meta["trim_end"] = result.trim_end.to_dict()
-    folder.meta.update(meta)
-    if plots and model is not None:
-        plot_transition(model, result, folder.path)
-
-
-def plot_transition(model, res: TransitionResult, out_dir) -> list[Path]:
-    plt = pyplot()
-    c = ocp_columns(model, res)
-    r = record_columns(res.resim.record()) if res.resim is not None else None
-    t = c["time_s"]
-    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
-    groups = [("height [m]", ("down_m",), -1.0), ("pitch [deg]", ("pitch_deg",), 1.0),
-              ("body velocity [m/s]", ("u_m_s", "w_m_s"), 1.0),
-              ("fan speed [RPM]", ("rpm_front", "rpm_aft"), 1.0),
-              ("vanes [deg]", ("vane_common_deg", "vane_diff_deg"), 1.0),
-              ("power [W]", ("power_W",), 1.0)]
-    for a, (lab, keys, sgn) in zip(ax.ravel(), groups, strict=True):
-        for k in keys:
-            name = f"-{k}" if sgn < 0 else k
-            a.plot(t, sgn * c[k], "o-", ms=2, label=f"{name} (OCP)")
-            if r is not None:
-                a.plot(r["time_s"], sgn * r[k], "--", label=f"{name} (re-sim)")
-        a.set_ylabel(lab)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    ax[1, 1].step(t[:-1], c["rpm_cmd_front"][:-1], where="post", lw=0.8, label="cmd front")
-    ax[1, 1].step(t[:-1], c["rpm_cmd_aft"][:-1], where="post", lw=0.8, label="cmd aft")
-    ax[1, 1].legend(fontsize=7)
-    for a in ax[-1]:
-        a.set_xlabel("time [s]")
-    p = res.problem
-    fig.suptitle(f"{p.name}: {p.speed_start:g} -> {p.speed_end:g} m/s, {p.objective}, "
-                 f"T = {res.final_time_s:.2f} s, E = {res.energy_J:.0f} J"
-                 + (f" (naive {res.naive.get('energy_J', float('nan')):.0f} J)"
-                    if res.naive else ""))
-    fig.tight_layout()
-    p1 = Path(out_dir) / "transition.png"
-    fig.savefig(p1, dpi=90)
-    plt.close(fig)
-    fig, a = plt.subplots(figsize=(8, 4))
-    a.plot(c["north_m"], -c["down_m"], "o-", ms=2, label="OCP")
-    if r is not None:
-        a.plot(r["north_m"], -r["down_m"], "--", label="re-simulation (6-DOF)")
-    a.set_xlabel("north [m]")
-    a.set_ylabel("height [m]")
-    a.grid(alpha=0.3)
-    a.legend()
-    fig.tight_layout()
-    p2 = Path(out_dir) / "trajectory.png"
-    fig.savefig(p2, dpi=90)
-    plt.close(fig)
-    return [p1, p2]
+    return replace(rec, series={**rec.series, "energy_J": e})
 
 
 __all__ = ["LON_STATES", "Limits", "LongitudinalDynamics", "TransitionOCP", "TransitionResult",
            "check_transition", "deviation", "lift_state", "lift_states", "naive_schedule",
-           "path_violations", "resolve_limits", "restrict_state", "solve_transition",
-           "add_results", "write_results"]
+           "node_record", "path_violations", "resolve_limits", "restrict_state",
+           "solve_transition"]
