@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import pyplot, result_folder
+from .io import result_folder
 from .references import reference
 from .viz import report as fig
 
@@ -62,41 +62,16 @@ def table_5_1(vehicle) -> list[dict]:
 
 
 def plot_hover_and_tunnel(out: Path, table) -> tuple[Path, Path, dict]:
-    plt = pyplot()
+    """Hover lift vs RPM and lift/drag vs tunnel speed from the table, with the references."""
     rpm = np.linspace(3000, 10000, 29)
     lift = np.array([table_lift_drag(table, x, [0.0])[0][0] for x in rpm])
-    f, ax = plt.subplots(figsize=(6, 4.2))
-    ax.plot(rpm, lift, label="ductuav (aero table)")
-    ax.plot([6000, 10000], [_exp_hover(6000), _exp_hover(10000)], "ks",
-            label="experiment (thesis Fig. 3-4)")
-    ax.plot([6000], [reference("coupled_hover_lift_6000_rpm").value], "r^",
-            label="thesis coupled BET-CFD")
-    ax.set_xlabel("fan speed [RPM]")
-    ax.set_ylabel("hover lift, both fans [N]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    f.tight_layout()
-    p1 = out / "hover_lift_vs_rpm.png"
-    f.savefig(p1, dpi=110)
-    plt.close(f)
+    p1 = fig.plot_hover_lift(out / "hover_lift_vs_rpm.png", rpm, lift,
+                             {6000: _exp_hover(6000), 10000: _exp_hover(10000)},
+                             {6000: reference("coupled_hover_lift_6000_rpm").value})
     V = np.linspace(0.0, 20.0, 41)
-    f, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for rpm_i, c in ((6000, "C0"), (8000, "C1")):
-        L, D = table_lift_drag(table, rpm_i, V)
-        ax[0].plot(V, L, c, label=f"{rpm_i} RPM")
-        ax[1].plot(V, D, c, label=f"{rpm_i} RPM")
-    ax[0].plot([0], [_exp_hover(6000)], "ks", label="experiment, hover 6000 RPM")
-    for a, yl in zip(ax, ("total lift [N]", "net drag [N]"), strict=True):
-        a.set_xlabel("tunnel speed [m/s] (AoA 0)")
-        a.set_ylabel(yl)
-        a.grid(alpha=0.3)
-        a.legend()
-    f.suptitle("Lift and drag vs tunnel speed (thesis Fig. 3-11 conditions; its curves are "
-               "not in the surviving text)", fontsize=9)
-    f.tight_layout()
-    p2 = out / "lift_drag_vs_speed.png"
-    f.savefig(p2, dpi=110)
-    plt.close(f)
+    curves = {rpm_i: table_lift_drag(table, rpm_i, V) for rpm_i in (6000, 8000)}
+    p2 = fig.plot_lift_drag_vs_speed(out / "lift_drag_vs_speed.png", V, curves,
+                                     _exp_hover(6000))
     l6, l10 = (table_lift_drag(table, x, [0.0])[0][0] for x in (6000, 10000))
     return p1, p2, {"hover_lift_6000_N": l6, "hover_lift_10000_N": l10}
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..io import check_out_file
+from ..io import check_out_dir, check_out_file, result_folder
 from .args import EXIT_FAILED, finite_float, int_in
 
 
@@ -118,9 +118,15 @@ def cmd_check(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from ..tables.plot import carpet_plots
     from ..tables.store import read_table
-    for p in carpet_plots(read_table(args.path), args.out, rpm=args.rpm, k=args.k):
+    from ..viz.carpets import carpet_plots
+    check_out_dir(args.out)
+    table = read_table(args.path)
+    with result_folder(args.out) as folder:
+        folder.meta.update({"table": table.source, "data_sha256": table.attrs.get("data_sha256"),
+                            "rpm": args.rpm, "k": args.k})
+        carpet_plots(table, folder.path, rpm=args.rpm, k=args.k)
+    for p in folder.files:
         print(p)
     return 0
 
@@ -155,7 +161,8 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
 
     sp = sub.add_parser("plot", help="carpet PNGs: thrust, H-force, pitch moment, power")
     sp.add_argument("path", help="aero table (netCDF)")
-    sp.add_argument("--out", required=True, help="output folder")
+    sp.add_argument("--out", required=True, help="output folder (PNG + run.json), replaced as "
+                                                 "a whole")
     sp.add_argument("--rpm", type=finite_float(100.0, 1e5), help="front RPM (default: reference)")
     sp.add_argument("--k", type=finite_float(0.2, 5.0), default=1.0, help="RPM ratio aft/front")
     sp.set_defaults(func=cmd_plot)

@@ -4,7 +4,7 @@
     build  sweep with warm starts, checkpoints, local processes or Dask (build_table)
     store  netCDF schema, scaling, integrity hash (write_table, read_table)
     interp AeroTable: numpy and casadi interpolation, dimensional loads, speed_aoa
-    plot   carpet plots (the command line: :mod:`ductuav.cli.tables`)
+    (carpet plots: :mod:`ductuav.viz.carpets`; the command line: :mod:`ductuav.cli.tables`)
 
 Names resolve lazily so that ``import ductuav.tables`` does not import casadi.
 """
@@ -18,7 +18,6 @@ _EXPORTS = {
     "build_table": "build", "real_case_fn": "build",
     "write_table": "store", "read_table": "store", "CHANNELS": "store", "SCHEMA": "store",
     "AeroTable": "interp", "OutOfTableWarning": "interp", "speed_aoa": "interp",
-    "carpet_plots": "plot",
 }
 
 __all__ = sorted(_EXPORTS) + ["load_table"]

@@ -185,6 +185,46 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
     return _save(fig, path, dpi=100)
 
 
+# ---------------------------------------------------------------------- table vs references
+def plot_hover_lift(path, rpm, lift, measured: Mapping[float, float],
+                    thesis: Mapping[float, float]) -> Path:
+    """Hover lift [N] vs fan speed [RPM] (the aero table's curve) with the measured and the
+    thesis's coupled values ({RPM: N})."""
+    plt = pyplot()
+    f, ax = plt.subplots(figsize=(6, 4.2))
+    ax.plot(rpm, lift, label="ductuav (aero table)")
+    ax.plot(list(measured), list(measured.values()), "ks", label="experiment (thesis Fig. 3-4)")
+    ax.plot(list(thesis), list(thesis.values()), "r^", label="thesis coupled BET-CFD")
+    ax.set_xlabel("fan speed [RPM]")
+    ax.set_ylabel("hover lift, both fans [N]")
+    ax.set_title("Hover lift, both fans at equal RPM, AoA 0", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    f.tight_layout()
+    return _save(f, path)
+
+
+def plot_lift_drag_vs_speed(path, speed, curves: Mapping[float, tuple], hover_measured: float
+                            ) -> Path:
+    """Total lift and net drag [N] vs tunnel speed [m/s] at AoA 0, one curve per fan speed
+    ({RPM: (lift, drag)}), with the measured hover lift at 6000 RPM."""
+    plt = pyplot()
+    f, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for (rpm_i, (L, D)), c in zip(curves.items(), ("C0", "C1", "C2", "C3"), strict=False):
+        ax[0].plot(speed, L, c, label=f"{rpm_i} RPM")
+        ax[1].plot(speed, D, c, label=f"{rpm_i} RPM")
+    ax[0].plot([0], [hover_measured], "ks", label="experiment, hover 6000 RPM")
+    for a, yl in zip(ax, ("total lift [N]", "net drag [N]"), strict=True):
+        a.set_xlabel("tunnel speed [m/s] (AoA 0)")
+        a.set_ylabel(yl)
+        a.grid(alpha=0.3)
+        a.legend()
+    f.suptitle("Lift and drag vs tunnel speed, AoA 0 (thesis Fig. 3-11 conditions; its curves "
+               "are not in the surviving text)", fontsize=9)
+    f.tight_layout()
+    return _save(f, path)
+
+
 # ---------------------------------------------------------------------- validation bars
 _SOURCES = (("ours", "ductuav", "tab:blue"), ("thesis", "thesis (Halwick 2012)", "tab:orange"),
             ("experiment", "experiment", "tab:green"))
@@ -291,5 +331,6 @@ def write_markdown_summary(path, sections: Mapping[str, object] | Sequence[tuple
     return path
 
 
-__all__ = ["plot_disk_fields", "plot_flow_slices", "plot_time_histories",
-           "plot_validation_bars", "write_markdown_summary"]
+__all__ = ["md_cell", "plot_disk_fields", "plot_flow_slices", "plot_hover_lift",
+           "plot_lift_drag_vs_speed", "plot_time_histories", "plot_validation_bars",
+           "write_markdown_summary"]

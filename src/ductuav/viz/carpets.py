@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .interp import AeroTable
-from .store import channel_scale
+from ..tables.interp import AeroTable
+from ..tables.store import channel_scale
 
 QUANTITIES = {
     "thrust": ("rotor thrust T = -(Fz_front + Fz_aft)", "N"),
