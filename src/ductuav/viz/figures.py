@@ -12,6 +12,17 @@ from ..io import pyplot
 from ..record import FlightRecord, record_columns
 
 
+def _finish(fig, bottom_axes, title: str, path: Path) -> Path:
+    """Time axis labels on the bottom row, the title, and the PNG (90 dpi)."""
+    for a in bottom_axes:
+        a.set_xlabel("time [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    pyplot().close(fig)
+    return path
+
+
 def plot_simulation(record: FlightRecord, out_dir, title: str = "") -> list[Path]:
     """states.png and trajectory.png of a flight (display units in the axes)."""
     plt = pyplot()
@@ -30,13 +41,7 @@ def plot_simulation(record: FlightRecord, out_dir, title: str = "") -> list[Path
         a.set_ylabel(lab)
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
-    for a in ax[-1]:
-        a.set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    p1 = Path(out_dir) / "states.png"
-    fig.savefig(p1, dpi=90)
-    plt.close(fig)
+    p1 = _finish(fig, ax[-1], title, Path(out_dir) / "states.png")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
     ax[0].plot(c["east_m"], c["north_m"])
     ax[0].set_xlabel("east [m]")
@@ -112,13 +117,7 @@ def plot_transition(nodes: FlightRecord, resim: FlightRecord | None, out_dir, ti
     ax[1, 1].step(t[:-1], c["rpm_cmd_front"][:-1], where="post", lw=0.8, label="cmd front")
     ax[1, 1].step(t[:-1], c["rpm_cmd_aft"][:-1], where="post", lw=0.8, label="cmd aft")
     ax[1, 1].legend(fontsize=7)
-    for a in ax[-1]:
-        a.set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    p1 = Path(out_dir) / "transition.png"
-    fig.savefig(p1, dpi=90)
-    plt.close(fig)
+    p1 = _finish(fig, ax[-1], title, Path(out_dir) / "transition.png")
     fig, a = plt.subplots(figsize=(8, 4))
     a.plot(c["north_m"], -c["down_m"], "o-", ms=2, label="OCP")
     if r is not None:
