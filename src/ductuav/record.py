@@ -244,7 +244,7 @@ def record_from_columns(columns: Mapping[str, np.ndarray], vehicle=None,
                         fan_names: Sequence[str] | None = None, source: str = "columns"
                         ) -> FlightRecord:
     """A :class:`FlightRecord` from columns in the results-CSV naming (units in the names, e.g.
-    ``SimResult.columns()``), using the columns present.
+    :func:`record_columns`), using the columns present.
 
     Required: ``time_s``, ``north_m``, ``east_m``, ``down_m``, ``u_m_s``, ``v_m_s``, ``w_m_s``
     and one attitude set: ``q0..q3`` (or ``qw, qx, qy, qz``; scalar first, body -> NED) or

@@ -20,12 +20,12 @@ from .args import EXIT_FAILED, finite_float, float_range, int_in
 
 
 def cmd_trim(args) -> int:
+    if args.sweep is not None:
+        check_out_dir(args.out)               # before any heavy import
     import numpy as np
 
     from ..dynamics.trim import find_trim, optimise_trim, trim_sweep
     from ..dynamics.vehicle_model import load_flight_model
-    if args.sweep is not None:
-        check_out_dir(args.out)
     model = load_flight_model(args.table, args.vehicle)
     climb = np.radians(args.climb_deg)
     turn = np.radians(args.turn_rate_dps)
@@ -93,13 +93,17 @@ def add_trim_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def cmd_simulate(args) -> int:
+    """Check the outputs (before any heavy import), then run the scenario and write."""
+    check_out_dir(args.out)
+    return _simulate(args, rerun_path(args))
+
+
+def _simulate(args, rrd) -> int:
     import numpy as np
 
     from ..dynamics.scenario import load_scenario, run_scenario
     from ..dynamics.vehicle_model import load_flight_model
     from ..results import add_simulation, write_sweep
-    check_out_dir(args.out)
-    rrd = rerun_path(args)
     sc = load_scenario(args.scenario)
     model = load_flight_model(args.table or sc.table, args.vehicle)
     res = run_scenario(sc, model, jit=args.jit)

@@ -13,14 +13,19 @@ from .args import EXIT_FAILED, int_in
 
 
 def cmd_optimize(args) -> int:
+    """Check the outputs (before any heavy import), then solve, re-simulate and write."""
+    from .flight import rerun_path
+    check_out_dir(args.out)
+    return _optimize(args, rerun_path(args))
+
+
+def _optimize(args, rrd) -> int:
     from ..dynamics.vehicle_model import load_flight_model
     from ..errors import ConvergenceError
     from ..ocp.config import load_problem
     from ..ocp.transition import solve_transition
     from ..results import add_transition
-    from .flight import log_rerun, rerun_path
-    check_out_dir(args.out)
-    rrd = rerun_path(args)
+    from .flight import log_rerun
     prob = load_problem(args.problem)
     if args.intervals is not None:
         prob = prob.with_intervals(args.intervals)

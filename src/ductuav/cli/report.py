@@ -19,9 +19,9 @@ def add_report_parser(sub) -> None:
 
 
 def cmd_report(args) -> int:
+    check_out_dir(args.out)                   # before any heavy import
     from ..report import build_report
     from ..tables import load_table
-    check_out_dir(args.out)
     table = load_table(args.table) if args.table else None
     path = build_report(args.out, table=table, flow=not args.no_flow)
     print(f"wrote {path}")
@@ -43,6 +43,7 @@ def add_demo_parser(sub) -> None:
 
 
 def cmd_demo(args) -> int:
+    check_out_dir(args.out)                   # before any heavy import
     from ..demo import run_demo
     s = run_demo(args.out, speed=args.speed, intervals=args.intervals, flow=not args.no_flow,
                  table_path=args.table)
