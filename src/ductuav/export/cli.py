@@ -70,8 +70,8 @@ def solve_openfoam(args, vehicle) -> dict:
     from .openfoam import write_case
     from .openfoam_results import openfoam_available, read_results, run_case
     if not openfoam_available():
-        from ..errors import DuctUAVError
-        raise DuctUAVError("--backend openfoam: OpenFOAM is not installed (Debian: apt-get "
+        from ..errors import ConfigError
+        raise ConfigError("--backend openfoam: OpenFOAM is not installed (Debian: apt-get "
                            "install openfoam, v1912); use the default backend")
     opt = replace(options_from_args(args, args.grid),
                   write_every=min(25, args.iterations))
