@@ -13,18 +13,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .io import result_folder
+from .references import reference
 from .viz import report as fig
 
-EXP_HOVER = ((6000.0, 13.75), (10000.0, 35.6))   # thesis Fig. 3-4 / sec. 5.3.2 [N]
-THESIS_COUPLED_HOVER_6000 = 13.17                 # thesis sec. 5.3.2 [N]
+#: the coupled validation results of scripts/validate_coupled.py (in a source checkout)
+VALIDATION_JSON = Path(__file__).resolve().parents[2] / "docs" / "validation_coupled.json"
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def _exp_hover(rpm: int) -> float:
+    """Measured hover lift [N] at 6000 or 10000 RPM (thesis Fig. 3-4)."""
+    return reference(f"hover_lift_{rpm}_rpm").value
 
 
 def table_lift_drag(table, rpm: float, speeds, aoa: float = 0.0):
@@ -49,51 +48,30 @@ def table_5_1(vehicle) -> list[dict]:
     om = 6000 * np.pi / 30
     t0 = bet_with_bemt_inflow(disk, om, tip_loss=False)[1].thrust
     t1 = bet_with_bemt_inflow(disk, om, tip_loss=True)[1].thrust
+    exp = reference("rotor_thrust_6000_rpm_estimate").value
+    # "experiment": the thesis's rotor-thrust estimate from the measured hover lift
     rows = [
-        {"label": "BET, no tip loss", "ours": float(t0), "thesis": 5.46, "experiment": 4.99,
+        {"label": "BET, no tip loss", "ours": float(t0),
+         "thesis": reference("bet_thrust_6000_rpm_no_tip_loss").value, "experiment": exp,
          "unit": "N"},
-        {"label": "BET, tip loss", "ours": float(t1), "thesis": 5.04, "experiment": 4.99,
+        {"label": "BET, tip loss", "ours": float(t1),
+         "thesis": reference("bet_thrust_6000_rpm_tip_loss").value, "experiment": exp,
          "unit": "N"},
     ]
-    # "experiment": the thesis's rotor-thrust estimate from the measured hover lift (4.47-5.5 N,
-    # mean 4.99 N for a 27.5 % duct share)
     return rows
 
 
 def plot_hover_and_tunnel(out: Path, table) -> tuple[Path, Path, dict]:
-    plt = _plt()
+    """Hover lift vs RPM and lift/drag vs tunnel speed from the table, with the references."""
     rpm = np.linspace(3000, 10000, 29)
     lift = np.array([table_lift_drag(table, x, [0.0])[0][0] for x in rpm])
-    f, ax = plt.subplots(figsize=(6, 4.2))
-    ax.plot(rpm, lift, label="ductuav (aero table)")
-    ax.plot(*zip(*EXP_HOVER, strict=True), "ks", label="experiment (thesis Fig. 3-4)")
-    ax.plot([6000], [THESIS_COUPLED_HOVER_6000], "r^", label="thesis coupled BET-CFD")
-    ax.set_xlabel("fan speed [RPM]")
-    ax.set_ylabel("hover lift, both fans [N]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    f.tight_layout()
-    p1 = out / "hover_lift_vs_rpm.png"
-    f.savefig(p1, dpi=110)
-    plt.close(f)
+    p1 = fig.plot_hover_lift(out / "hover_lift_vs_rpm.png", rpm, lift,
+                             {6000: _exp_hover(6000), 10000: _exp_hover(10000)},
+                             {6000: reference("coupled_hover_lift_6000_rpm").value})
     V = np.linspace(0.0, 20.0, 41)
-    f, ax = plt.subplots(1, 2, figsize=(10, 4))
-    for rpm_i, c in ((6000, "C0"), (8000, "C1")):
-        L, D = table_lift_drag(table, rpm_i, V)
-        ax[0].plot(V, L, c, label=f"{rpm_i} RPM")
-        ax[1].plot(V, D, c, label=f"{rpm_i} RPM")
-    ax[0].plot([0], [13.75], "ks", label="experiment, hover 6000 RPM")
-    for a, yl in zip(ax, ("total lift [N]", "net drag [N]"), strict=True):
-        a.set_xlabel("tunnel speed [m/s] (AoA 0)")
-        a.set_ylabel(yl)
-        a.grid(alpha=0.3)
-        a.legend()
-    f.suptitle("Lift and drag vs tunnel speed (thesis Fig. 3-11 conditions; its curves are "
-               "not in the surviving text)", fontsize=9)
-    f.tight_layout()
-    p2 = out / "lift_drag_vs_speed.png"
-    f.savefig(p2, dpi=110)
-    plt.close(f)
+    curves = {rpm_i: table_lift_drag(table, rpm_i, V) for rpm_i in (6000, 8000)}
+    p2 = fig.plot_lift_drag_vs_speed(out / "lift_drag_vs_speed.png", V, curves,
+                                     _exp_hover(6000))
     l6, l10 = (table_lift_drag(table, x, [0.0])[0][0] for x in (6000, 10000))
     return p1, p2, {"hover_lift_6000_N": l6, "hover_lift_10000_N": l10}
 
@@ -127,19 +105,26 @@ def flow_slices(out: Path, vehicle) -> list[Path]:
 
 def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
                  transition=None, sweep=None) -> Path:
-    """Write the PNGs and ``summary.md`` into ``out_dir``; returns the summary path.
+    """Write the PNGs and ``summary.md`` into ``out_dir`` (one atomic result folder); returns
+    the summary path.
 
-    transition: an object with ``columns()`` (simulator-style) for the history plot;
+    transition: a :class:`~ductuav.record.FlightRecord` for the history plot;
     sweep: a TrimSweep (ductuav.dynamics.trim) for the trim curves.
     """
     from .dynamics.vehicle_model import default_table_path
     from .tables import load_table
     from .vehicle import load_vehicle
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     vehicle = vehicle or load_vehicle()
     table = table or load_table(default_table_path())
+    with result_folder(out_dir) as folder:
+        folder.meta["report"] = "summary.md"
+        report_sections(folder.path, vehicle, table, flow, transition, sweep)
+    return folder.final / "summary.md"
+
+
+def report_sections(out: Path, vehicle, table, flow: bool, transition, sweep) -> Path:
+    """The report's figures and ``summary.md`` in the folder ``out``."""
     sections: list[tuple[str, object]] = []
     rows = table_5_1(vehicle)
     sections.append(("Thesis Table 5-1: BET hover thrust per fan, 6000 RPM", rows))
@@ -148,53 +133,37 @@ def build_report(out_dir, *, vehicle=None, table=None, flow: bool = True,
                                               title="Table 5-1 procedure")))
     p1, p2, hov = plot_hover_and_tunnel(out, table)
     sections.append(("Hover lift vs RPM (aero table)", [
-        {"RPM": 6000, "ours_N": hov["hover_lift_6000_N"], "experiment_N": 13.75,
-         "error": hov["hover_lift_6000_N"] / 13.75 - 1},
-        {"RPM": 10000, "ours_N": hov["hover_lift_10000_N"], "experiment_N": 35.6,
-         "error": hov["hover_lift_10000_N"] / 35.6 - 1}]))
+        {"RPM": rpm, "ours_N": hov[f"hover_lift_{rpm}_N"], "experiment_N": _exp_hover(rpm),
+         "error": hov[f"hover_lift_{rpm}_N"] / _exp_hover(rpm) - 1} for rpm in (6000, 10000)]))
     sections.append(("Hover lift chart", p1))
     sections.append(("Lift and drag vs tunnel speed", p2))
     sections.append(("Disk fields at 10.7 m/s (table; thesis Figs. 5-8, 5-9)",
                      plot_table_disks(out, table, vehicle)))
-    val = Path("docs/validation_coupled.json")
-    if val.exists():
-        data = json.loads(val.read_text())
-        keys = [k for k in data if k.startswith("4412")]
-        sections.append(("Airfoil sensitivity (scripts/validate_coupled.py)", [
-            {"case": k, "lift_N": data[k]["lift_N"],
-             "GOE 527 blend lift_N": data.get(f"bet|6000|{k.split('|')[1]}", {}).get("lift_N")}
-            for k in keys] or "no NACA 4412 cases in docs/validation_coupled.json"))
-    else:
-        sections.append(("Airfoil sensitivity", "Run `python scripts/validate_coupled.py` "
-                         "to add the NACA 4412 vs GOE 527 comparison (coupled solves)."))
+    sections.append(airfoil_section())
     if flow:
         for p in flow_slices(out, vehicle):
             sections.append((f"Flow slices: {p.stem}", p))
     if sweep is not None:
-        from .dynamics.scenario import write_sweep
+        from .results import write_sweep
         files = write_sweep(sweep, out / "trim", plots=True)
         pngs = [f for f in files if str(f).endswith(".png")]
         sections.append(("Trim sweep", pngs[0] if pngs else "no plot"))
     if transition is not None:
-        from .viz.record import record_from_columns
-        rec = record_from_columns(transition.columns(), vehicle)
-        sections.append(("Transition", fig.plot_time_histories(out / "transition.png", rec,
-                                                               title="hover to cruise")))
+        sections.append(("Transition", fig.plot_time_histories(
+            out / "transition.png", transition, title="hover to cruise")))
     return fig.write_markdown_summary(out / "summary.md", sections,
                                       title="ductuav report: D1A validation and flight")
 
 
-def add_report_parser(sub) -> None:
-    sp = sub.add_parser("report", help="validation and flight plots + summary.md")
-    sp.add_argument("--out", default="report")
-    sp.add_argument("--table", help="aero table (default: the shipped one)")
-    sp.add_argument("--no-flow", action="store_true", help="skip the two coupled solves")
-    sp.set_defaults(func=cmd_report)
-
-
-def cmd_report(args) -> int:
-    from .tables import load_table
-    table = load_table(args.table) if args.table else None
-    path = build_report(args.out, table=table, flow=not args.no_flow)
-    print(f"wrote {path}")
-    return 0
+def airfoil_section(val: Path = VALIDATION_JSON) -> tuple[str, object]:
+    """NACA 4412 vs GOE 527 coupled lift from ``docs/validation_coupled.json`` of the source
+    checkout (not the working directory), if present."""
+    if not val.exists():
+        return ("Airfoil sensitivity", "Run `python scripts/validate_coupled.py` "
+                "to add the NACA 4412 vs GOE 527 comparison (coupled solves).")
+    data = json.loads(val.read_text())
+    keys = [k for k in data if k.startswith("4412")]
+    return ("Airfoil sensitivity (scripts/validate_coupled.py)", [
+        {"case": k, "lift_N": data[k]["lift_N"],
+         "GOE 527 blend lift_N": data.get(f"bet|6000|{k.split('|')[1]}", {}).get("lift_N")}
+        for k in keys] or "no NACA 4412 cases in docs/validation_coupled.json")

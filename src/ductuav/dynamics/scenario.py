@@ -42,20 +42,17 @@ dotted key)::
     pitch_rpm_per_dps = 0.0   pitch_rpm_per_deg = 0.0   roll_deg_per_dps = 0.0
     roll_deg_per_deg = 0.0    yaw_deg_per_dps = 0.0
 
-Outputs (:func:`write_results`): ``results.csv`` (units in the column names), ``run.json`` (the
-scenario as read, package version, table and vehicle provenance, the trim point) and PNG plots.
+Outputs: :func:`ductuav.results.write_simulation` (one atomic folder: ``results.csv``,
+``run.json`` with the scenario as read and the provenance, PNG plots).
 """
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..cliutil import json_clean
 from ..config import Section, load_toml
 from .rigid_body import N_STATE
 from .simulate import CHANNELS, Doublet, RateSAS, Schedule, SimResult, Step, simulate
@@ -317,146 +314,3 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
     sim = simulate(model, x0, u0, scenario.duration, scenario.dt, signals=scenario.signals,
                    wind_b=wind, jit=jit, sas=sas)
     return ScenarioResult(scenario, tr, sim, model)
-
-
-# --- writers ----------------------------------------------------------------------------------
-def _provenance(model) -> dict:
-    from .. import __version__
-    tab = model.table
-    return {"ductuav_version": __version__, "table": tab.source,
-            "table_data_sha256": tab.attrs.get("data_sha256", ""),
-            "vehicle": model.vehicle.source, "vehicle_sha256": model.vehicle.sha256}
-
-
-def write_csv(path, columns: dict[str, np.ndarray]) -> Path:
-    path = Path(path)
-    names = list(columns)
-    arr = np.column_stack([np.asarray(columns[k], float) for k in names])
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(names)
-        for row in arr:
-            w.writerow([f"{v:.10g}" for v in row])
-    return path
-
-
-def write_results(result: ScenarioResult, out_dir, *, plots: bool = True) -> list[Path]:
-    """results.csv, run.json and (plots) states.png, trajectory.png in ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    if result.sweep is not None:
-        return write_sweep(result.sweep, out, result.model, plots=plots)
-    files = [write_csv(out / "results.csv", result.sim.columns())]
-    meta = {"scenario": result.scenario.raw, "scenario_file": result.scenario.source,
-            **_provenance(result.model), "dt_s": result.sim.dt, "jit": result.sim.jit,
-            "quat_norm_error": result.sim.quat_norm_error,
-            "trim": result.trim.to_dict() if result.trim is not None else None}
-    (out / "run.json").write_text(json.dumps(json_clean(meta), indent=1))
-    files.append(out / "run.json")
-    if plots:
-        files += plot_simulation(result.sim, out, title=result.scenario.name)
-    return files
-
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def plot_simulation(sim: SimResult, out_dir, title: str = "") -> list[Path]:
-    plt = _plt()
-    c = sim.columns()
-    t = c["time_s"]
-    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
-    groups = [("attitude [deg]", ("roll_deg", "pitch_deg", "yaw_deg")),
-              ("body rates [deg/s]", ("p_dps", "q_dps", "r_dps")),
-              ("body velocity [m/s]", ("u_m_s", "v_m_s", "w_m_s")),
-              ("fan speed [RPM]", ("rpm_front", "rpm_aft", "rpm_cmd_front", "rpm_cmd_aft")),
-              ("effectors [deg]", ("vane_common_deg", "vane_diff_deg", "tilt_deg")),
-              ("power [W]", ("power_front_W", "power_aft_W", "power_W"))]
-    for a, (lab, keys) in zip(ax.ravel(), groups, strict=True):
-        for k in keys:
-            a.plot(t, c[k], label=k, ls="--" if "cmd" in k else "-")
-        a.set_ylabel(lab)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    for a in ax[-1]:
-        a.set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    p1 = Path(out_dir) / "states.png"
-    fig.savefig(p1, dpi=90)
-    plt.close(fig)
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
-    ax[0].plot(c["east_m"], c["north_m"])
-    ax[0].set_xlabel("east [m]")
-    ax[0].set_ylabel("north [m]")
-    ax[0].axis("equal")
-    ax[0].grid(alpha=0.3)
-    ax[1].plot(t, -c["down_m"], label="height [m]")
-    ax[1].plot(t, c["airspeed_m_s"], label="airspeed [m/s]")
-    ax[1].set_xlabel("time [s]")
-    ax[1].legend()
-    ax[1].grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    p2 = Path(out_dir) / "trajectory.png"
-    fig.savefig(p2, dpi=90)
-    plt.close(fig)
-    return [p1, p2]
-
-
-def sweep_columns(sweep) -> dict[str, np.ndarray]:
-    rows = [r.to_dict() for r in sweep.results]
-    keys = [k for k in rows[0] if k not in ("notes", "method", "converged", "within_limits")] \
-        if rows else ["speed_m_s"]
-    cols = {k: np.array([r[k] for r in rows], float) for k in keys}
-    cols["within_limits"] = np.array([float(r["within_limits"]) for r in rows])
-    return cols
-
-
-def write_sweep(sweep, out_dir, model=None, *, plots: bool = True) -> list[Path]:
-    """trim_sweep.csv (+ trim_sweep.json with provenance and the stop report, + PNG)."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    cols = sweep_columns(sweep)
-    files = [write_csv(out / "trim_sweep.csv", cols)]
-    meta = {"complete": sweep.complete, "failed_speed_m_s": sweep.failed_speed,
-            "error": sweep.error, "requested_speeds_m_s": list(map(float, sweep.speeds)),
-            "notes": {f"{r.speed:g}": list(r.notes) for r in sweep.results if r.notes}}
-    if model is not None:
-        meta.update(_provenance(model))
-    (out / "trim_sweep.json").write_text(json.dumps(json_clean(meta), indent=1))
-    files.append(out / "trim_sweep.json")
-    if plots and sweep.results:
-        plt = _plt()
-        v = cols["speed_m_s"]
-        fig, ax = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-        ax[0, 0].plot(v, cols["theta_deg"], "o-", label="theta")
-        ax[0, 0].plot(v, cols["phi_deg"], "s-", label="phi")
-        ax[0, 0].set_ylabel("attitude [deg]")
-        ax[0, 1].plot(v, cols["rpm_front"], "o-", label="front")
-        ax[0, 1].plot(v, cols["rpm_aft"], "s-", label="aft")
-        ax[0, 1].set_ylabel("fan speed [RPM]")
-        ax[1, 0].plot(v, cols["vane_common_deg"], "o-", label="vane common")
-        ax[1, 0].plot(v, cols["vane_diff_deg"], "s-", label="vane diff")
-        ax[1, 0].plot(v, cols["tilt_deg"], "^-", label="tilt")
-        ax[1, 0].set_ylabel("effectors [deg]")
-        ax[1, 1].plot(v, cols["power_W"], "o-", label="total")
-        ax[1, 1].set_ylabel("shaft power [W]")
-        for a in ax.ravel():
-            a.grid(alpha=0.3)
-            a.legend(fontsize=8)
-        for a in ax[1]:
-            a.set_xlabel("airspeed [m/s]")
-        fig.suptitle("trim sweep" + ("" if sweep.complete else
-                                     f" (stopped at {sweep.failed_speed:g} m/s)"))
-        fig.tight_layout()
-        p = out / "trim_sweep.png"
-        fig.savefig(p, dpi=90)
-        plt.close(fig)
-        files.append(p)
-    return files

@@ -11,7 +11,8 @@ import sys
 import tempfile
 from dataclasses import replace
 
-from ..cliutil import dumps_json, finite_float, int_in
+from ..cli.args import finite_float, int_in
+from ..io import dumps_json
 
 #: mesh presets of ``solve --backend openfoam --grid``: (base cell [m], box levels, body,
 #: duct, rotor level, STL lattice [m]); "coarse" is the export's default
@@ -70,8 +71,8 @@ def solve_openfoam(args, vehicle) -> dict:
     from .openfoam import write_case
     from .openfoam_results import openfoam_available, read_results, run_case
     if not openfoam_available():
-        from ..errors import DuctUAVError
-        raise DuctUAVError("--backend openfoam: OpenFOAM is not installed (Debian: apt-get "
+        from ..errors import ConfigError
+        raise ConfigError("--backend openfoam: OpenFOAM is not installed (Debian: apt-get "
                            "install openfoam, v1912); use the default backend")
     opt = replace(options_from_args(args, args.grid),
                   write_every=min(25, args.iterations))

@@ -15,23 +15,16 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from ..io import pyplot
+from ..record import RPM_PER_RAD_S, display_name
 from ..rotor.disk import DiskGrid
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _save(fig, path, dpi=110) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
-    _plt().close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -46,7 +39,7 @@ def plot_disk_fields(path, grid: DiskGrid, inflow_speed, blade_alpha, titles: Se
     (cw seen from above) / -1 per fan (default +1). Orientation: see the module docstring
     (front to the left). One colour range per row, shared by the fans.
     """
-    plt = _plt()
+    plt = pyplot()
     U = np.asarray(inflow_speed, float)
     A = np.degrees(np.asarray(blade_alpha, float))
     nfan = U.shape[0]
@@ -103,7 +96,7 @@ def plot_flow_slices(path, slices: Mapping, *, planes: Sequence[str] = ("xz",),
     z down pointing down; ``"xy"`` (z = z_xy) with x right, y (right side) down. In-plane
     velocity arrows every ``quiver_every``-th cell.
     """
-    plt = _plt()
+    plt = pyplot()
     planes = list(planes)
     for pl in planes:
         if pl not in ("xz", "xy") or pl not in slices:
@@ -146,7 +139,7 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
     """Eight panels over time [s]: position (north, east, height), attitude [deg], body
     velocity [m/s], body rates [deg/s], fan speed [RPM], rotor and body forces [N],
     effectors (units in the names), power [W]."""
-    plt = _plt()
+    plt = pyplot()
     t = record.t
     fig, ax = plt.subplots(4, 2, figsize=(12, 11), sharex=True)
     ax = ax.ravel()
@@ -169,7 +162,7 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
                                          (record.airspeed, "airspeed", {"ls": "--"})])
     w = np.degrees(record.rates_b)
     panel(ax[3], "body rates [deg/s]", [(w[:, 0], "p"), (w[:, 1], "q"), (w[:, 2], "r")])
-    panel(ax[4], "fan speed [RPM]", [(record.rpm[:, i], n)
+    panel(ax[4], "fan speed [RPM]", [(record.omega[:, i] * RPM_PER_RAD_S, n)
                                      for i, n in enumerate(record.fan_names)])
     F = record.fan_force_b
     panel(ax[5], "force [N]", [*[(-F[:, i, 2], f"-Fz {n} (rotor)")
@@ -178,8 +171,8 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
                                  for i, n in enumerate(record.fan_names)],
                                (record.body_force_b[:, 0], "Fx body aero", {"ls": ":"}),
                                (-record.body_force_b[:, 2], "-Fz body aero", {"ls": ":"})])
-    eff = [] if record.effectors is None else [(record.effectors[:, j], n)
-                                               for j, n in enumerate(record.effector_names)]
+    eff = [] if record.effectors is None else [
+        display_name(n, record.effectors[:, j])[::-1] for j, n in enumerate(record.effector_names)]
     panel(ax[6], "effectors (units in legend)", eff)
     if not eff:
         ax[6].text(0.5, 0.5, "no effectors in record", ha="center", transform=ax[6].transAxes)
@@ -190,6 +183,46 @@ def plot_time_histories(path, record, *, title: str = "") -> Path:
                            "flight record"), fontsize=11)
     fig.tight_layout()
     return _save(fig, path, dpi=100)
+
+
+# ---------------------------------------------------------------------- table vs references
+def plot_hover_lift(path, rpm, lift, measured: Mapping[float, float],
+                    thesis: Mapping[float, float]) -> Path:
+    """Hover lift [N] vs fan speed [RPM] (the aero table's curve) with the measured and the
+    thesis's coupled values ({RPM: N})."""
+    plt = pyplot()
+    f, ax = plt.subplots(figsize=(6, 4.2))
+    ax.plot(rpm, lift, label="ductuav (aero table)")
+    ax.plot(list(measured), list(measured.values()), "ks", label="experiment (thesis Fig. 3-4)")
+    ax.plot(list(thesis), list(thesis.values()), "r^", label="thesis coupled BET-CFD")
+    ax.set_xlabel("fan speed [RPM]")
+    ax.set_ylabel("hover lift, both fans [N]")
+    ax.set_title("Hover lift, both fans at equal RPM, AoA 0", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    f.tight_layout()
+    return _save(f, path)
+
+
+def plot_lift_drag_vs_speed(path, speed, curves: Mapping[float, tuple], hover_measured: float
+                            ) -> Path:
+    """Total lift and net drag [N] vs tunnel speed [m/s] at AoA 0, one curve per fan speed
+    ({RPM: (lift, drag)}), with the measured hover lift at 6000 RPM."""
+    plt = pyplot()
+    f, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for (rpm_i, (L, D)), c in zip(curves.items(), ("C0", "C1", "C2", "C3"), strict=False):
+        ax[0].plot(speed, L, c, label=f"{rpm_i} RPM")
+        ax[1].plot(speed, D, c, label=f"{rpm_i} RPM")
+    ax[0].plot([0], [hover_measured], "ks", label="experiment, hover 6000 RPM")
+    for a, yl in zip(ax, ("total lift [N]", "net drag [N]"), strict=True):
+        a.set_xlabel("tunnel speed [m/s] (AoA 0)")
+        a.set_ylabel(yl)
+        a.grid(alpha=0.3)
+        a.legend()
+    f.suptitle("Lift and drag vs tunnel speed, AoA 0 (thesis Fig. 3-11 conditions; its curves "
+               "are not in the surviving text)", fontsize=9)
+    f.tight_layout()
+    return _save(f, path)
 
 
 # ---------------------------------------------------------------------- validation bars
@@ -204,7 +237,7 @@ def plot_validation_bars(path, rows: Sequence[Mapping], *, title: str = "") -> P
     ``experiment`` (float or None: not available), optional ``unit`` (str). Bars carry their
     values; the title of each panel names the deviation of ours from the experiment (or from
     the thesis when there is no experiment)."""
-    plt = _plt()
+    plt = pyplot()
     rows = list(rows)
     if not rows:
         raise ConfigError("plot_validation_bars: no rows")
@@ -247,6 +280,11 @@ def plot_validation_bars(path, rows: Sequence[Mapping], *, title: str = "") -> P
 
 
 # ---------------------------------------------------------------------- markdown
+def md_cell(v) -> str:
+    """A table cell's text: ``|`` escaped, line breaks as spaces (GitHub-flavoured markdown)."""
+    return " ".join(str(v).split()).replace("|", "\\|")
+
+
 def _md_table(rows: Sequence[Mapping]) -> str:
     keys: list[str] = []
     for r in rows:
@@ -257,9 +295,9 @@ def _md_table(rows: Sequence[Mapping]) -> str:
             return "n/a"
         if isinstance(v, float | np.floating):
             return f"{v:.4g}"
-        return str(v)
+        return md_cell(v)
 
-    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    lines = ["| " + " | ".join(map(md_cell, keys)) + " |", "|" + "---|" * len(keys)]
     lines += ["| " + " | ".join(fmt(r.get(k)) for k in keys) + " |" for r in rows]
     return "\n".join(lines)
 
@@ -293,5 +331,6 @@ def write_markdown_summary(path, sections: Mapping[str, object] | Sequence[tuple
     return path
 
 
-__all__ = ["plot_disk_fields", "plot_flow_slices", "plot_time_histories",
-           "plot_validation_bars", "write_markdown_summary"]
+__all__ = ["md_cell", "plot_disk_fields", "plot_flow_slices", "plot_hover_lift",
+           "plot_lift_drag_vs_speed", "plot_time_histories", "plot_validation_bars",
+           "write_markdown_summary"]

@@ -1,25 +1,31 @@
 """``ductuav optimize``: solve a transition problem file, re-simulate, write CSV/JSON/PNG.
 
-Registration (in :func:`ductuav.cli.build_parser`)::
-
-    from .ocp.cli import add_optimize_parser
-    add_optimize_parser(sub)
+Registered by the main CLI (:func:`ductuav.cli.build_parser`) with ``add_optimize_parser(sub)``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from ..cliutil import int_in, json_clean
+from ..io import check_out_dir, dumps_json, result_folder
+from .args import EXIT_FAILED, int_in
 
 
 def cmd_optimize(args) -> int:
+    """Check the outputs (before any heavy import), then solve, re-simulate and write."""
+    from .flight import rerun_path
+    check_out_dir(args.out)
+    return _optimize(args, rerun_path(args))
+
+
+def _optimize(args, rrd) -> int:
     from ..dynamics.vehicle_model import load_flight_model
     from ..errors import ConvergenceError
-    from .config import load_problem
-    from .transition import solve_transition, write_results
+    from ..ocp.config import load_problem
+    from ..ocp.transition import solve_transition
+    from ..results import add_transition
+    from .flight import log_rerun
     prob = load_problem(args.problem)
     if args.intervals is not None:
         prob = prob.with_intervals(args.intervals)
@@ -28,23 +34,21 @@ def cmd_optimize(args) -> int:
     try:
         res = solve_transition(model, prob, same_time=not args.no_same_time)
     except ConvergenceError as exc:
-        from .transition import TransitionResult
+        from ..ocp.transition import TransitionResult
         if not isinstance(exc.result, TransitionResult):
             raise                       # e.g. the initial-guess trim sweep failed
         failed, res = exc, exc.result
-    files = write_results(res, args.out, model, plots=not args.no_plots)
-    if args.rerun and res.resim is not None:
-        from pathlib import Path
-
-        from ..viz.flight import record_from_sim, write_rerun
-        rrd = Path(args.rrd or Path(args.out) / "transition.rrd") if args.rerun == "save" \
-            else None
-        write_rerun(record_from_sim(res.resim.columns(), model.vehicle, model.table),
-                    model.vehicle, args.rerun, rrd)
-        files = [*files, rrd] if rrd else files
+    with result_folder(args.out) as folder:
+        add_transition(folder, res, model, plots=not args.no_plots)
+        if res.resim is not None:
+            log_rerun(args, folder, rrd, res.resim.record(prob.source), model,
+                      "transition.rrd")
+    files = folder.files
     s = res.summary()
+    if failed is not None:
+        s["error"] = str(failed)
     if args.json:
-        print(json.dumps(json_clean(s), indent=2))
+        print(dumps_json(s))
     else:
         print(f"{prob.name}: {prob.speed_start:g} -> {prob.speed_end:g} m/s, {prob.objective}: "
               f"{'converged' if res.converged else 'NOT converged'} ({res.status}) in "
@@ -68,7 +72,7 @@ def cmd_optimize(args) -> int:
         print("wrote " + ", ".join(str(f) for f in files))
     if failed is not None:
         print(f"ductuav: error: {failed}", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
     return 0
 
 
@@ -85,9 +89,9 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                     help="mesh intervals N (overrides the file)")
     sp.add_argument("--no-same-time", action="store_true",
                     help="skip the optimum at the naive schedule's final time (one solve)")
-    sp.add_argument("--no-plots", action="store_true")
+    sp.add_argument("--no-plots", action="store_true", help="no PNG")
     sp.add_argument("--json", action="store_true", help="print the summary as JSON")
-    from ..dynamics.cli import add_rerun_options
+    from .flight import add_rerun_options
     add_rerun_options(sp)
     sp.set_defaults(func=cmd_optimize)
     return sp

@@ -1,0 +1,94 @@
+"""Shared command-line helpers: checked argparse types, exit codes, error reporting."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from ..errors import ConfigError, DuctUAVError
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _number_in(convert, noun: str, lo, hi):
+    """argparse type: ``convert(text)``, finite and in [lo, hi]; the message names the range."""
+    def parse(text: str):
+        try:
+            x = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not {noun}: {text!r}") from None
+        if not math.isfinite(x) or not lo <= x <= hi:
+            raise argparse.ArgumentTypeError(f"{x:g} is outside the allowed range "
+                                             f"[{lo:g}, {hi:g}]")
+        return x
+    return parse
+
+
+def finite_float(lo: float, hi: float):
+    """argparse type: a finite float in [lo, hi]."""
+    return _number_in(float, "a number", lo, hi)
+
+
+def int_in(lo: int, hi: int):
+    """argparse type: an integer in [lo, hi]."""
+    return _number_in(int, "an integer", lo, hi)
+
+
+class LazyChoices:
+    """argparse ``choices`` looked up on first use (a parse, or the help text), so that
+    building the parser imports nothing heavy: ``choices=LazyChoices(load), metavar=...``."""
+
+    def __init__(self, load):
+        self._load, self._values = load, None
+
+    def _get(self) -> tuple:
+        if self._values is None:
+            self._values = tuple(self._load())
+        return self._values
+
+    def __contains__(self, value) -> bool:
+        return value in self._get()
+
+    def __iter__(self):
+        return iter(self._get())
+
+
+def float_range(text: str):
+    """argparse type: 'START:STOP:STEP' -> START, START+STEP, ..., STOP (inclusive)."""
+    try:
+        a, b, s = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP, got {text!r}") from None
+    if not (s > 0 and math.isfinite(a) and math.isfinite(b) and b >= a):
+        raise argparse.ArgumentTypeError(f"need STEP > 0 and STOP >= START, got {text!r}")
+    import numpy as np
+    return np.round(np.arange(a, b + 0.5 * s, s), 12)
+
+
+def fail(exc: BaseException, code: int, args) -> int:
+    """Report a failure: one line on stderr and, with ``--json``, a JSON error object on
+    stdout (``error``, ``type``, ``exit_code``). Returns ``code``."""
+    msg = str(exc) or type(exc).__name__
+    print(f"ductuav: error: {msg}", file=sys.stderr)
+    if getattr(args, "json", False):
+        print(json.dumps({"error": msg, "type": type(exc).__name__, "exit_code": code}))
+    return code
+
+
+def run_command(args) -> int:
+    """Run ``args.func(args)`` and map the outcome to the exit code (README, "Exit codes"):
+    0 success, 1 the computation or its output failed (ConvergenceError, OutputError, an OS
+    error), 2 bad input (ConfigError; argparse exits 2 on usage errors), 130 interrupted."""
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        return fail(exc, EXIT_INPUT, args)
+    except DuctUAVError as exc:
+        return fail(exc, EXIT_FAILED, args)
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return fail(OSError(f"{where}{exc.strerror or exc}"), EXIT_FAILED, args)
+    except KeyboardInterrupt:
+        return fail(KeyboardInterrupt("interrupted"), EXIT_INTERRUPTED, args)

@@ -1,0 +1,243 @@
+"""``ductuav trim``, ``simulate`` and ``replay``: thin I/O at the edge (RPM, degrees, m/s).
+
+Registered by the main CLI (``ductuav.cli.build_parser``) with ``add_trim_parser(sub)``,
+``add_simulate_parser(sub)`` and ``add_replay_parser(sub)``.
+
+Each sub-command sets ``func(args) -> int``; errors are DuctUAVErrors (the main CLI prints them
+and returns 2 for bad input, 1 for a failed computation). ``--out`` is checked before any
+work; results are written as one atomic folder. A trim sweep that stops early still writes its
+files and returns 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..io import check_out_dir, check_out_file, dumps_json, result_folder
+from .args import EXIT_FAILED, finite_float, float_range, int_in
+
+
+def cmd_trim(args) -> int:
+    if args.sweep is not None:
+        check_out_dir(args.out)               # before any heavy import
+    import numpy as np
+
+    from ..dynamics.trim import find_trim, optimise_trim, trim_sweep
+    from ..dynamics.vehicle_model import load_flight_model
+    model = load_flight_model(args.table, args.vehicle)
+    climb = np.radians(args.climb_deg)
+    turn = np.radians(args.turn_rate_dps)
+    if args.sweep is not None:
+        from ..results import write_sweep
+        sw = trim_sweep(model, args.sweep, climb, turn, tilt=np.radians(args.tilt_deg),
+                        optimise=args.optimise)
+        files = write_sweep(sw, args.out, model, plots=not args.no_plots)
+        for r in sw.results:
+            print(f"V {r.speed:6.2f} m/s  theta {np.degrees(r.theta):7.2f} deg  rpm "
+                  f"{r.rpm_front:7.0f} / {r.rpm_aft:7.0f}  power {r.power_W:7.1f} W"
+                  + ("" if r.within_limits else "  [" + "; ".join(r.notes) + "]"))
+        print("wrote " + ", ".join(str(f) for f in files))
+        if not sw.complete:
+            print(f"ductuav: trim sweep incomplete: {sw.error}", file=sys.stderr)
+            return EXIT_FAILED
+        return 0
+    if args.optimise:
+        t = optimise_trim(model, args.speed, climb, turn)
+    else:
+        t = find_trim(model, args.speed, climb, turn, tilt=np.radians(args.tilt_deg))
+    d = t.to_dict()
+    if args.linearize:
+        from ..dynamics.linear import linearize
+        lin = linearize(model, t)
+        d["modes"] = [{"eigenvalue_re": m.eigenvalue.real, "eigenvalue_im": m.eigenvalue.imag,
+                       "frequency_rad_s": m.frequency, "damping": m.damping,
+                       "name": m.name, "dominant": list(m.dominant)} for m in lin.modes]
+        d["derivatives"] = lin.derivatives()
+    if args.json:
+        print(dumps_json(d))
+    else:
+        for k, v in d.items():
+            if k not in ("modes", "derivatives"):
+                print(f"{k:>16s}  {v}")
+        if args.linearize:
+            print(lin.format_modes())
+            print(lin.format_derivatives())
+    return 0
+
+
+def add_trim_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("trim", help="trim the 6-DOF model (Newton / IPOPT) or sweep "
+                                            "speed")
+    g = sp.add_mutually_exclusive_group()
+    g.add_argument("--speed", type=finite_float(0.0, 100.0), default=0.0, help="airspeed [m/s]")
+    g.add_argument("--sweep", type=float_range, metavar="START:STOP:STEP",
+                   help="continuation sweep in airspeed [m/s]; writes CSV + PNG to --out")
+    sp.add_argument("--climb-deg", type=finite_float(-90.0, 90.0), default=0.0,
+                    help="flight-path angle [deg], climb +")
+    sp.add_argument("--turn-rate-dps", type=finite_float(-360.0, 360.0), default=0.0,
+                    help="coordinated turn rate [deg/s], right +")
+    sp.add_argument("--tilt-deg", type=finite_float(-30.0, 30.0), default=0.0,
+                    help="fixed fan tilt [deg] (Newton trim)")
+    sp.add_argument("--optimise", action="store_true",
+                    help="minimum-power trim with the fan tilt free (IPOPT)")
+    sp.add_argument("--table", help="aero table (default: aero_tables/d1a_default.nc)")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--out", default="trim_sweep", help="output folder of --sweep")
+    sp.add_argument("--no-plots", action="store_true", help="no PNG (--sweep)")
+    sp.add_argument("--linearize", action="store_true", help="also print modes, derivatives")
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    sp.set_defaults(func=cmd_trim)
+    return sp
+
+
+def cmd_simulate(args) -> int:
+    """Check the outputs (before any heavy import), then run the scenario and write."""
+    check_out_dir(args.out)
+    return _simulate(args, rerun_path(args))
+
+
+def _simulate(args, rrd) -> int:
+    import numpy as np
+
+    from ..dynamics.scenario import load_scenario, run_scenario
+    from ..dynamics.vehicle_model import load_flight_model
+    from ..results import add_simulation, write_sweep
+    sc = load_scenario(args.scenario)
+    model = load_flight_model(args.table or sc.table, args.vehicle)
+    res = run_scenario(sc, model, jit=args.jit)
+    if res.sweep is not None:
+        files = write_sweep(res.sweep, args.out, model, plots=not args.no_plots)
+        print(f"{sc.name}: {len(res.sweep.results)} trim points; wrote "
+              + ", ".join(str(f) for f in files))
+        if not res.sweep.complete:
+            print(f"ductuav: trim sweep incomplete: {res.sweep.error}", file=sys.stderr)
+            return EXIT_FAILED
+        return 0
+    s = res.sim
+    print(f"{sc.name}: {s.t[-1]:g} s at dt {s.dt:g} s ({'JIT' if s.jit else 'interpreted'}); "
+          f"final pitch {np.degrees(s.outputs['theta'][-1]):.2f} deg, height "
+          f"{-s.x[-1, 2]:.2f} m, airspeed {s.outputs['airspeed'][-1]:.2f} m/s")
+    with result_folder(args.out) as folder:
+        add_simulation(folder, res, plots=not args.no_plots)
+        log_rerun(args, folder, rrd, s.record(sc.source), model)
+    outside = rrd is not None and not rrd.absolute().is_relative_to(folder.final)
+    print("wrote " + ", ".join(str(f) for f in [*folder.files, *([rrd] if outside else [])]))
+    return 0
+
+
+def rerun_path(args):
+    """The ``--rrd`` file checked before the work: ``None`` (not saving, or into the result
+    folder as ``default_name``) or an outside path."""
+    if args.rerun != "save" or args.rrd is None:
+        return None
+    return check_out_file(args.rrd, "--rrd")
+
+
+def log_rerun(args, folder, rrd, record, model, default_name: str = "flight.rrd") -> None:
+    """``--rerun``: spawn/connect a viewer, or save ``rrd`` (default: into the result folder)."""
+    if not args.rerun:
+        return
+    from ..viz.flight import with_disk_fields, write_rerun
+    path = None
+    if args.rerun == "save":
+        path = rrd.absolute() if rrd is not None else folder / default_name
+        if path.is_relative_to(folder.final):          # inside --out: into the new folder
+            path = folder / path.relative_to(folder.final)
+    write_rerun(with_disk_fields(record, model.table), model.vehicle, args.rerun, path)
+
+
+def add_rerun_options(sp) -> None:
+    """``--rerun spawn|connect|save [--rrd FILE]``: replay the flight in rerun after the run."""
+    sp.add_argument("--rerun", choices=("spawn", "connect", "save"),
+                    help="log the flight to rerun (save writes OUT/flight.rrd or --rrd)")
+    sp.add_argument("--rrd", help="recording file for --rerun save")
+
+
+def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("simulate", help="run a scenario TOML (6-DOF, RK4)")
+    sp.add_argument("scenario", help="scenario file, e.g. scenarios/hover_hold.toml")
+    sp.add_argument("--out", required=True, help="output folder (results.csv, run.json, PNG)")
+    sp.add_argument("--table", help="aero table (default: the scenario's, then "
+                                    "aero_tables/d1a_default.nc)")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--jit", action=argparse.BooleanOptionalAction, default=True,
+                    help="compile the RK4 step with gcc (falls back with a warning)")
+    sp.add_argument("--no-plots", action="store_true", help="no PNG")
+    add_rerun_options(sp)
+    sp.set_defaults(func=cmd_simulate)
+    return sp
+
+
+def cmd_replay(args) -> int:
+    """Replay a results CSV in rerun: geometry, pose, trail, force arrows, disk fields,
+    time series."""
+    from ..record import load_results_csv
+    from ..vehicle import load_vehicle
+    from ..viz.rerun_log import (
+        FORCE_SCALE,
+        close_recording,
+        log_flight,
+        log_vehicle_geometry,
+        make_blueprint,
+        open_recording,
+    )
+    if args.save is not None:
+        check_out_file(args.save, "--save")
+    vehicle = load_vehicle(args.vehicle)
+    record = load_results_csv(args.results, vehicle)
+    if args.disk_fields is not None:
+        record = _with_disk_fields(record, args.disk_fields)
+    if args.save is not None:
+        mode, where = "save", {"path": args.save}
+    elif args.connect is not None:
+        mode, where = "connect", {"url": args.connect or None}
+    else:
+        mode, where = "spawn", {}
+    rec = open_recording(mode, blueprint=make_blueprint(record.fan_names), **where)
+    log_vehicle_geometry(rec, vehicle)
+    log_flight(rec, record, vehicle, force_scale=args.force_scale or FORCE_SCALE,
+               disk_every=args.disk_every, trail_every=args.trail_every)
+    close_recording(rec)
+    if args.save is not None:
+        print(f"wrote {args.save} ({args.save.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
+def _with_disk_fields(record, path: Path):
+    import dataclasses
+
+    import numpy as np
+
+    from ..errors import ConfigError
+    with np.load(path) as z:
+        extra = {k: z[k] for k in ("inflow_speed", "blade_alpha") if k in z}
+    if not extra:
+        raise ConfigError(f"{path}: holds neither 'inflow_speed' nor 'blade_alpha'")
+    return dataclasses.replace(record, **extra)
+
+
+def add_replay_parser(subparsers) -> argparse.ArgumentParser:
+    sp = subparsers.add_parser("replay", help="replay a results CSV in rerun (save, spawn or "
+                                              "connect)")
+    sp.add_argument("results", type=Path, help="results CSV of simulate (units in the "
+                                               "column names)")
+    dest = sp.add_mutually_exclusive_group()
+    dest.add_argument("--save", type=Path, metavar="OUT.rrd", help="write a .rrd file")
+    dest.add_argument("--spawn", action="store_true", help="start a viewer (the default)")
+    dest.add_argument("--connect", nargs="?", const="", metavar="URL",
+                      help="connect to a running viewer (default: its standard address)")
+    sp.add_argument("--vehicle", type=Path, help="vehicle TOML (default: the bundled D1A)")
+    sp.add_argument("--disk-fields", type=Path, metavar="FIELDS.npz",
+                    help="npz with inflow_speed [m/s] and blade_alpha [rad], "
+                         "(N, nfan, nr, npsi)")
+    sp.add_argument("--force-scale", type=finite_float(1e-6, 10.0),
+                    help="arrow length per force [m/N] (default: viz.rerun_log.FORCE_SCALE, "
+                         "0.02)")
+    sp.add_argument("--disk-every", type=int_in(1, 10**6), default=10,
+                    help="log disk meshes every k-th step (default %(default)s)")
+    sp.add_argument("--trail-every", type=int_in(1, 10**6), default=10,
+                    help="update the trail every k-th step (default %(default)s)")
+    sp.set_defaults(func=cmd_replay)
+    return sp
