@@ -99,7 +99,7 @@ def add_case_args(sp, with_solve_defaults: bool = False) -> None:
 
 def add_export_parser(subparsers) -> None:
     """Register ``export openfoam`` on the main CLI's sub-parsers."""
-    ep = subparsers.add_parser("export", help="cases for other solvers (OpenFOAM)")
+    ep = subparsers.add_parser("export", help="cases for other solvers (OpenFOAM, JSBSim)")
     sub = ep.add_subparsers(dest="export_command", required=True)
     sp = sub.add_parser("openfoam", help="a runnable OpenFOAM v1912 case of the vehicle",
                         description=__doc__)
@@ -122,3 +122,96 @@ def add_export_parser(subparsers) -> None:
     sp.add_argument("--write-every", type=int_in(1, 100000), default=25)
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_export_openfoam)
+    add_jsbsim_parsers(subparsers, sub)
+
+
+# --- JSBSim (issue 20): ``export jsbsim`` and ``jsbsim trim|run`` --------------------------------
+def cmd_export_jsbsim(args) -> int:
+    from ..dynamics.vehicle_model import load_flight_model
+    from .jsbsim import ExportOptions, write_aircraft
+    rec = write_aircraft(load_flight_model(args.table, args.vehicle), args.out,
+                         ExportOptions(name=args.name), force=args.force)
+    out = {"aircraft": f"{args.out}/aircraft/{rec['name']}/{rec['name']}.xml",
+           "spline_error_rel": rec["spline_error_rel"]}
+    print(dumps_json(out) if args.json else f"wrote {out['aircraft']} (+ README.md beside it)")
+    return 0
+
+
+def _aircraft_dir(args, model, stack):
+    """--aircraft, or a fresh export into a temporary folder (removed afterwards)."""
+    if args.aircraft:
+        return args.aircraft
+    from .jsbsim import ExportOptions, write_aircraft
+    tmp = stack.enter_context(tempfile.TemporaryDirectory(prefix="ductuav_jsbsim_"))
+    write_aircraft(model, f"{tmp}/ac", ExportOptions())
+    return f"{tmp}/ac"
+
+
+def cmd_jsbsim(args) -> int:
+    import contextlib
+    import math as _m
+
+    from ..dynamics.vehicle_model import load_flight_model
+    from .jsbsim_fly import check_trim, fly_scenario
+    if args.jsbsim_command == "run":
+        from pathlib import Path
+
+        from ..dynamics.scenario import load_scenario, write_csv
+        from .openfoam import check_out_dir
+        out = Path(args.out).absolute()
+        check_out_dir(out, args.force)
+        sc = load_scenario(args.scenario)
+        model = load_flight_model(args.table or sc.table, args.vehicle)
+        with contextlib.ExitStack() as stack:
+            run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
+        out.mkdir(exist_ok=True)
+        write_csv(out / "results_jsbsim.csv", run.columns())
+        summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1),
+                   "dt_s": sc.dt, "jsbsim_wall_s": run.wall_s,
+                   "real_time_factor": float(run.t[-1] / run.wall_s)}
+        print(dumps_json(summary) if args.json else
+              f"wrote {out / 'results_jsbsim.csv'}; JSBSim ran {run.t[-1]:g} s in "
+              f"{run.wall_s:.2f} s ({summary['real_time_factor']:.1f}x real time)")
+        return 0
+    model = load_flight_model(args.table, args.vehicle)
+    with contextlib.ExitStack() as stack:
+        c = check_trim(model, _aircraft_dir(args, model, stack), args.speed,
+                       climb=_m.radians(args.climb_deg))
+    d = c.to_dict()
+    if args.json:
+        print(dumps_json(d))
+    else:
+        print(f"trim V {args.speed:g} m/s: JSBSim accelerations at ductuav's trim state: "
+              f"linear max {c.linear_max:.2e} m/s^2, angular max {c.angular_max:.2e} rad/s^2")
+    return 0
+
+
+def add_jsbsim_parsers(subparsers, export_sub) -> None:
+    """``export jsbsim`` (on the export sub-parsers) and the top-level ``jsbsim trim|run``."""
+    sp = export_sub.add_parser("jsbsim", help="the flight model as a JSBSim aircraft")
+    sp.add_argument("--table", help="aero table (default: the shipped one)")
+    sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    sp.add_argument("--name", default="d1a", help="aircraft name (default %(default)s)")
+    sp.add_argument("--out", required=True, help="output folder (created; see --force)")
+    sp.add_argument("--force", action="store_true", help="replace a non-empty --out")
+    sp.add_argument("--json", action="store_true")
+    sp.set_defaults(func=cmd_export_jsbsim)
+    jp = subparsers.add_parser("jsbsim", help="fly the exported aircraft in JSBSim "
+                               "(pip install 'ductuav[jsbsim]')")
+    jsub = jp.add_subparsers(dest="jsbsim_command", required=True)
+    for name, hlp in (("trim", "JSBSim's accelerations at a ductuav trim state"),
+                      ("run", "fly a scenario file's inputs from its trim in JSBSim")):
+        p = jsub.add_parser(name, help=hlp)
+        if name == "run":
+            p.add_argument("scenario", help="scenario TOML (simulation, no SAS/turbulence)")
+            p.add_argument("--out", required=True, help="output folder")
+            p.add_argument("--force", action="store_true")
+        else:
+            p.add_argument("--speed", type=finite_float(0.0, 40.0), default=0.0,
+                           help="airspeed [m/s]")
+            p.add_argument("--climb-deg", type=finite_float(-30.0, 30.0), default=0.0)
+        p.add_argument("--aircraft", help="exported folder (default: export to a temporary one)")
+        p.add_argument("--table", help="aero table (default: the shipped one)")
+        p.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+        p.add_argument("--json", action="store_true")
+        p.set_defaults(func=cmd_jsbsim)

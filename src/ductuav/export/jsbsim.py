@@ -303,6 +303,8 @@ def _aerodynamics(model, opt: ExportOptions) -> ET.Element:
             continue
         _unit_loads(fn, pp, unit, np.asarray(point, float), rr, model, ef)
     _gyro(fn, pp, model)
+    for axis in ("X", "Y", "Z", "ROLL", "PITCH", "YAW"):   # empty: the loads are reactions
+        ET.SubElement(aero, "axis", name=axis)
     return aero
 
 

@@ -9,7 +9,11 @@ Time alignment with ``ductuav simulate`` (RK4, controls held over each step): JS
 ``run()`` first integrates with the derivatives of the previous frame and then evaluates the
 FCS and the forces at the new state; the controls of sample n + 1 are therefore set before
 the ``run()`` that produces the state at t_{n+1}, so that the derivative at (x_n, u_n) drives
-the step from t_n, as in RK4.
+the step from t_n, as in RK4. The motor lag in JSBSim is Tustin-discretised, which reads its
+input samples as a piecewise-linear signal; the fan-speed commands are therefore given to it as
+the mean of consecutive held samples, (u_n + u_{n+1}) / 2, whose trapezoid integral over each
+step equals the held command's (a step then starts at the same instant as in RK4; without
+this the JSBSim fan speeds lead ours by half a step).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, DuctUAVError
-from .jsbsim import FT
+from .jsbsim import FT, SLUG_FT3
 
 #: JSBSim integrator codes (FGPropagate: 1 Euler, 2 trapezoidal, 3 AB2, 4 AB3, 5 AB4)
 INTEGRATORS = {"euler": 1, "trapezoidal": 2, "ab2": 3, "ab3": 4, "ab4": 5}
@@ -68,9 +72,9 @@ def load_fdm(out_dir: str | Path, dt: float, integrator: str = "ab3"):
     fdm.set_aircraft_path(str(ac))
     fdm.set_engine_path(str(ac))
     fdm.set_systems_path(str(ac))
+    fdm.set_dt(dt)      # before loading: the FCS filters compute their coefficients from it
     if not fdm.load_model(name):
         raise ConfigError(f"{ac / name / (name + '.xml')}: JSBSim could not load the aircraft")
-    fdm.set_dt(dt)
     code = INTEGRATORS[integrator]
     for p in ("rate/rotational", "rate/translational", "position/rotational",
               "position/translational"):
@@ -88,7 +92,7 @@ def set_controls(fdm, u) -> None:
     fdm["fcs/tilt-cmd-rad"] = float(u[4])
 
 
-def set_state(fdm, x, u, altitude: float = 0.0) -> None:
+def set_state(fdm, x, u, altitude: float = 0.0, rho: float | None = None) -> None:
     """Initial condition from our state x (15) and controls u (5) [SI], then ``run_ic``.
 
     The fan speeds start at the clipped commands (JSBSim's lag starts at its input): x's fan
@@ -109,6 +113,14 @@ def set_state(fdm, x, u, altitude: float = 0.0) -> None:
     set_controls(fdm, u)
     if not fdm.run_ic():
         raise DuctUAVError("JSBSim: run_ic failed")
+    if rho is not None:
+        # match the flight model's constant density at the start: a temperature offset of
+        # the standard atmosphere (rho ~ 1/T at the same pressure), JSBSim's delta-T in Rankine
+        r0 = fdm["atmosphere/rho-slugs_ft3"] * SLUG_FT3
+        t0 = fdm["atmosphere/T-R"]
+        fdm["atmosphere/delta-T"] = fdm["atmosphere/delta-T"] + t0 * (r0 / rho - 1.0)
+        if not fdm.run_ic():
+            raise DuctUAVError("JSBSim: run_ic failed")
 
 
 def accelerations(fdm) -> np.ndarray:
@@ -163,7 +175,7 @@ def check_trim(model, out_dir, speed: float = 0.0, *, climb: float = 0.0, tilt: 
     from ..dynamics.trim import find_trim
     tr = find_trim(model, speed, climb, tilt=tilt)
     fdm = load_fdm(out_dir, dt)
-    set_state(fdm, tr.state, tr.control)
+    set_state(fdm, tr.state, tr.control, rho=model.rho)
     xd = model.xdot(tr.state, tr.control)
     ours = np.concatenate([xd[VEL], xd[RATE]])
     return TrimCheck(float(speed), accelerations(fdm), ours, tr)
@@ -190,11 +202,13 @@ class JSBSimRun:
                 "tilt_deg": d(self.u[:, 4])}
 
 
-def fly(out_dir, x0, U, dt: float, *, integrator: str = "ab3") -> JSBSimRun:
-    """Fly controls U (N+1, 5) [SI] from x0 (a trim state) at step dt; N JSBSim steps."""
+def fly(out_dir, x0, U, dt: float, *, integrator: str = "ab3",
+        rho: float | None = None) -> JSBSimRun:
+    """Fly controls U (N+1, 5) [SI] from x0 (a trim state) at step dt; N JSBSim steps; rho
+    [kg/m^3]: JSBSim's density at the start (default its standard atmosphere's)."""
     U = np.asarray(U, float)
     fdm = load_fdm(out_dir, dt, integrator)
-    set_state(fdm, x0, U[0])
+    set_state(fdm, x0, U[0], rho=rho)
     n = U.shape[0] - 1
     names = tuple(read_state(fdm))
     rec = {k: np.empty(n + 1) for k in names}
@@ -202,7 +216,9 @@ def fly(out_dir, x0, U, dt: float, *, integrator: str = "ab3") -> JSBSimRun:
         rec[k][0] = v
     wall = 0.0
     for i in range(n):
-        set_controls(fdm, U[i + 1])
+        u = U[i + 1].copy()
+        u[:2] = 0.5 * (U[i, :2] + U[i + 1, :2])     # the motor lag's Tustin sample
+        set_controls(fdm, u)
         t0 = time.perf_counter()
         fdm.run()
         wall += time.perf_counter() - t0
@@ -237,7 +253,7 @@ def fly_scenario(scenario, out_dir, model=None, *, integrator: str = "ab3"):
     n = round(scenario.duration / scenario.dt)
     t = np.arange(n + 1) * scenario.dt
     U = control_history(u0, scenario.signals, t)
-    return fly(out_dir, x0, U, scenario.dt, integrator=integrator), tr
+    return fly(out_dir, x0, U, scenario.dt, integrator=integrator, rho=model.rho), tr
 
 
 def compare(run: JSBSimRun, sim) -> dict[str, float]:
@@ -254,7 +270,7 @@ def compare(run: JSBSimRun, sim) -> dict[str, float]:
     out = {}
     for k, a in ours.items():
         b = run.states[k]
-        if k == "psi":
+        if k in ("phi", "psi"):                          # wrapped to +/-pi
             b = a + np.angle(np.exp(1j * (b - a)))
         peak = float(np.max(np.abs(a - a[0])))
         out[k] = float(np.max(np.abs(b - a)) / peak) if peak > 1e-9 else float("nan")
