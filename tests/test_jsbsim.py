@@ -108,3 +108,20 @@ def test_pitch_doublet_matches_simulate_at_5_m_s(shipped_model, aircraft):
     err = _doublet(shipped_model, aircraft, 5.0, 10.0)
     for k in ("p", "q", "r", "phi", "theta", "psi"):
         assert err[k] < 0.02, (k, err)
+
+
+def test_cli_jsbsim_trim_and_run(aircraft, tmp_path, capsys):
+    """``ductuav jsbsim trim --json`` and ``jsbsim run`` (a 0.5 s scenario) end to end."""
+    from ductuav.cli import main
+    assert main(["jsbsim", "trim", "--speed", "5", "--aircraft", str(aircraft), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["linear_max_m_s2"] < 0.01 and d["angular_max_rad_s2"] < 0.01
+    sc = tmp_path / "s.toml"
+    sc.write_text('[scenario]\nname = "s"\nduration_s = 0.5\ndt_s = 0.005\n[initial]\n'
+                  'speed_m_s = 5.0\n[[input]]\nchannel = "rpm_front"\nkind = "step"\n'
+                  'time_s = 0.1\namplitude_rpm = 20.0\n')
+    out = tmp_path / "run"
+    assert main(["jsbsim", "run", str(sc), "--aircraft", str(aircraft), "--out", str(out)]) == 0
+    rows = (out / "results_jsbsim.csv").read_text().splitlines()
+    assert len(rows) == 1 + 101
+    assert json.loads((out / "run.json").read_text())["steps"] == 100

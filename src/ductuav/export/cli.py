@@ -137,6 +137,22 @@ def cmd_export_jsbsim(args) -> int:
     return 0
 
 
+def _write_atomic(out, writers: dict) -> None:
+    """Write files {name: writer(path)} into a temporary sibling of ``out``, then rename it."""
+    import shutil
+    from pathlib import Path
+
+    from .openfoam import _replace_dir
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        for name, w in writers.items():
+            w(tmp / name)
+        _replace_dir(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
 def _aircraft_dir(args, model, stack):
     """--aircraft, or a fresh export into a temporary folder (removed afterwards)."""
     if args.aircraft:
@@ -164,11 +180,11 @@ def cmd_jsbsim(args) -> int:
         model = load_flight_model(args.table or sc.table, args.vehicle)
         with contextlib.ExitStack() as stack:
             run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
-        out.mkdir(exist_ok=True)
-        write_csv(out / "results_jsbsim.csv", run.columns())
         summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1),
                    "dt_s": sc.dt, "jsbsim_wall_s": run.wall_s,
-                   "real_time_factor": float(run.t[-1] / run.wall_s)}
+                   "real_time_factor": float(run.t[-1] / run.wall_s), "trim": tr.to_dict()}
+        _write_atomic(out, {"results_jsbsim.csv": lambda p: write_csv(p, run.columns()),
+                            "run.json": lambda p: p.write_text(dumps_json(summary) + "\n")})
         print(dumps_json(summary) if args.json else
               f"wrote {out / 'results_jsbsim.csv'}; JSBSim ran {run.t[-1]:g} s in "
               f"{run.wall_s:.2f} s ({summary['real_time_factor']:.1f}x real time)")
