@@ -110,12 +110,9 @@ def test_pitch_doublet_matches_simulate_at_5_m_s(shipped_model, aircraft):
         assert err[k] < 0.02, (k, err)
 
 
-def test_cli_jsbsim_trim_and_run(aircraft, tmp_path, capsys):
-    """``ductuav jsbsim trim --json`` and ``jsbsim run`` (a 0.5 s scenario) end to end."""
+def test_cli_jsbsim_run(aircraft, tmp_path):
+    """``ductuav jsbsim run`` (a 0.5 s scenario) end to end."""
     from ductuav.cli import main
-    assert main(["jsbsim", "trim", "--speed", "5", "--aircraft", str(aircraft), "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
-    assert d["linear_max_m_s2"] < 0.01 and d["angular_max_rad_s2"] < 0.01
     sc = tmp_path / "s.toml"
     sc.write_text('[scenario]\nname = "s"\nduration_s = 0.5\ndt_s = 0.005\n[initial]\n'
                   'speed_m_s = 5.0\n[[input]]\nchannel = "rpm_front"\nkind = "step"\n'

@@ -127,30 +127,19 @@ def add_export_parser(subparsers) -> None:
 
 # --- JSBSim (issue 20): ``export jsbsim`` and ``jsbsim trim|run`` --------------------------------
 def cmd_export_jsbsim(args) -> int:
+    from pathlib import Path
+
     from ..dynamics.vehicle_model import load_flight_model
     from .jsbsim import ExportOptions, write_aircraft
+    from .openfoam import check_out_dir
+    opt = ExportOptions(name=args.name)
+    check_out_dir(Path(args.out).absolute(), args.force)      # before the work
     rec = write_aircraft(load_flight_model(args.table, args.vehicle), args.out,
-                         ExportOptions(name=args.name), force=args.force)
+                         opt, force=args.force)
     out = {"aircraft": f"{args.out}/aircraft/{rec['name']}/{rec['name']}.xml",
            "spline_error_rel": rec["spline_error_rel"]}
     print(dumps_json(out) if args.json else f"wrote {out['aircraft']} (+ README.md beside it)")
     return 0
-
-
-def _write_atomic(out, writers: dict) -> None:
-    """Write files {name: writer(path)} into a temporary sibling of ``out``, then rename it."""
-    import shutil
-    from pathlib import Path
-
-    from .openfoam import _replace_dir
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        for name, w in writers.items():
-            w(tmp / name)
-        _replace_dir(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
 
 
 def _aircraft_dir(args, model, stack):
@@ -183,8 +172,10 @@ def cmd_jsbsim(args) -> int:
         summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1),
                    "dt_s": sc.dt, "jsbsim_wall_s": run.wall_s,
                    "real_time_factor": float(run.t[-1] / run.wall_s), "trim": tr.to_dict()}
-        _write_atomic(out, {"results_jsbsim.csv": lambda p: write_csv(p, run.columns()),
-                            "run.json": lambda p: p.write_text(dumps_json(summary) + "\n")})
+        from .jsbsim import write_folder
+        write_folder(out, {"results_jsbsim.csv": lambda p: write_csv(p, run.columns()),
+                           "run.json": lambda p: p.write_text(dumps_json(summary) + "\n")},
+                     "jsbsim run")
         print(dumps_json(summary) if args.json else
               f"wrote {out / 'results_jsbsim.csv'}; JSBSim ran {run.t[-1]:g} s in "
               f"{run.wall_s:.2f} s ({summary['real_time_factor']:.1f}x real time)")
