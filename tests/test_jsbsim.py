@@ -5,6 +5,7 @@ extra), so those tests are skipped only where it is not installed. All on the sh
 (stale for today's vehicle file: the StaleTableWarning is expected; it is the table to export).
 """
 
+import importlib.util
 import json
 import warnings
 
@@ -60,9 +61,11 @@ def test_export_bad_input_is_one_line_error(aircraft, tmp_path, capsys):
 
 
 # --- flown in JSBSim ---------------------------------------------------------------------------
-jsbsim = pytest.importorskip("jsbsim")
+needs_jsbsim = pytest.mark.skipif(importlib.util.find_spec("jsbsim") is None,
+                                  reason="the jsbsim package is not installed (test extra)")
 
 
+@needs_jsbsim
 @pytest.mark.parametrize("speed", TRIM_SPEEDS)
 def test_trim_cross_check(shipped_model, aircraft, speed):
     """JSBSim's accelerations at our trim state vanish: 0.01 m/s^2 (0.1 % g), 0.01 rad/s^2."""
@@ -73,6 +76,7 @@ def test_trim_cross_check(shipped_model, aircraft, speed):
     assert c.angular_max < 0.01, c.jsbsim
 
 
+@needs_jsbsim
 def test_off_trim_accelerations_agree(shipped_model, aircraft):
     """Away from trim (rates, sideslip, vanes, tilt): the same accelerations as ours."""
     from ductuav.dynamics.rigid_body import RATE, VEL
@@ -102,14 +106,17 @@ def _doublet(model, aircraft, speed, amplitude_rpm):
     return compare(run, sim)
 
 
+@needs_jsbsim
 def test_pitch_doublet_matches_simulate_at_5_m_s(shipped_model, aircraft):
-    """5 s, +/-10 RPM differential doublet (1 s) from the 5 m/s trim, dt 5 ms: body rates and
-    attitude within 2 % of their peak response (measured: 0.7 % worst, q)."""
-    err = _doublet(shipped_model, aircraft, 5.0, 10.0)
+    """5 s, +/-2 RPM differential doublet (1 s) from the 5 m/s trim, dt 5 ms: body rates and
+    attitude within 2 % of their peak response (measured 0.53 % worst, psi; the open-loop
+    vehicle diverges: roll reaches 74 deg at 5 s, 10 RPM tumbles it)."""
+    err = _doublet(shipped_model, aircraft, 5.0, 2.0)
     for k in ("p", "q", "r", "phi", "theta", "psi"):
         assert err[k] < 0.02, (k, err)
 
 
+@needs_jsbsim
 def test_cli_jsbsim_run(aircraft, tmp_path):
     """``ductuav jsbsim run`` (a 0.5 s scenario) end to end."""
     from ductuav.cli import main

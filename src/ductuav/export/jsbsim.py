@@ -179,7 +179,7 @@ def spline_error(table, n: int = 2000, seed: int = 0) -> float:
     return float(np.max(np.abs(ours - table.coefficient_array(*pts)) / ref))
 
 
-def _basis_functions(fn, pp, nodes: np.ndarray, x_prop: str, base: str) -> list[str]:
+def _basis_functions(fn, nodes: np.ndarray, x_prop: str, base: str) -> list[str]:
     """JSBSim functions of the basis of :func:`spline_basis` at the clamped property x;
     returns their property names (without the prefix)."""
     lo, hi = float(nodes[0]), float(nodes[-1])
@@ -207,21 +207,45 @@ def _units(model) -> list[tuple[str, np.ndarray, tuple[str, ...], bool]]:
             ("body", np.zeros(3), ("body",), False)]
 
 
+class _Functions:
+    """Appends named ``<function>`` elements (prefix :data:`P`) to one parent element."""
+
+    def __init__(self, parent: ET.Element):
+        self.parent = parent
+
+    def __call__(self, name: str, expr, description: str = "") -> str:
+        return function(self.parent, P + name, expr, description)
+
+
+def pp(name: str):
+    """The property of one of this export's functions."""
+    return prop(P + name)
+
+
 def _aerodynamics(model, opt: ExportOptions) -> ET.Element:
     """``<aerodynamics>``: SI state from JSBSim properties, the per-unit table lookups and the
-    dimensional loads (every line is one formula of :class:`FlightModel`)."""
-    from ..tables.interp import HOVER_BLEND_MU
+    dimensional loads (every function is one formula of :class:`FlightModel`)."""
     tab = model.table
-    D = spline_coefficients(tab)
-    hover = tab.mu[0] == 0.0
-    HA, HB = hover_coefficients(tab) if hover else (None, None)
-    R = float(tab.radius)
-    area = math.pi * R * R
-    eps = 1e-3                               # speed_aoa's default regularisation [m/s]
-    cg = model.cg
     aero = ET.Element("aerodynamics")
-    fn = lambda name, expr, d="": function(aero, P + name, expr, d)   # noqa: E731
-    pp = lambda name: prop(P + name)                                     # noqa: E731
+    fn = _Functions(aero)
+    _state(fn, model)
+    chi = _basis_functions(fn, tab.k, "k", "basis/k/")
+    spline = (spline_coefficients(tab), hover_coefficients(tab) if tab.mu[0] == 0.0 else None)
+    for unit, point, owners, tilts in _units(model):
+        rr = np.asarray(point, float) - model.cg
+        _unit_inflow(fn, unit, rr, tilts, hover=spline[1] is not None)
+        _unit_channels(fn, tab, unit, owners, chi, spline, opt)
+        if unit != "body":
+            _unit_loads(fn, unit, np.asarray(point, float), model, model.effectors)
+    _gyro(fn, model)
+    for axis in ("X", "Y", "Z", "ROLL", "PITCH", "YAW"):   # empty: the loads are reactions
+        ET.SubElement(aero, "axis", name=axis)
+    return aero
+
+
+def _state(fn, model) -> None:
+    """SI velocities, density, fan speeds, k, the load scales and the tilt's cos and sin."""
+    R = float(model.table.radius)
     for c in "uvw":
         fn(f"{c}-mps", mul(prop(f"velocities/{c}-aero-fps"), val(FT)),
            f"air-relative velocity {c}, body axes, at the CG [m/s]")
@@ -231,81 +255,81 @@ def _aerodynamics(model, opt: ExportOptions) -> ET.Element:
            f"{f} fan speed [rad/s]")
     fn("vt-mps", mul(pp("omega-front-rad_sec"), val(R)), "front tip speed Omega_f R [m/s]")
     fn("k", div(pp("omega-aft-rad_sec"), pp("omega-front-rad_sec")), "k = Omega_a / Omega_f")
-    fn("qF-N", mul(pp("rho-kgm3"), val(area), pp("vt-mps"), pp("vt-mps")),
+    fn("qF-N", mul(pp("rho-kgm3"), val(math.pi * R * R), pp("vt-mps"), pp("vt-mps")),
        "force scale rho A (Omega_f R)^2 [N]")
     fn("qM-Nm", mul(pp("qF-N"), val(R)), "moment scale [N m]")
     fn("qP-W", mul(pp("qF-N"), pp("vt-mps")), "power scale [W]")
     fn("cos-tilt", op("cos", prop("fcs/tilt-rad")))
     fn("sin-tilt", op("sin", prop("fcs/tilt-rad")))
+
+
+def _unit_inflow(fn, unit: str, rr: np.ndarray, tilts: bool, hover: bool) -> None:
+    """Local air velocity v + w x (r - r_cg), hub axes v_h = C_bh^T v_air, then
+    :func:`~ductuav.tables.interp.speed_aoa`, mu and the hover term's inputs."""
+    from ..tables.interp import HOVER_BLEND_MU
+    eps = 1e-3                               # speed_aoa's default regularisation [m/s]
     p_, q_, r_ = (prop(f"velocities/{c}-rad_sec") for c in "pqr")
-    ef = model.effectors
-    chi = _basis_functions(fn, pp, tab.k, "k", "basis/k/")
-    for unit, point, owners, tilts in _units(model):
-        rr = np.asarray(point, float) - cg
-        b = f"{unit}/"
-        # local air velocity v_air = v + w x (r - r_cg), then hub axes v_h = C_bh^T v_air
-        ua = fn(b + "ua-mps", add(pp("u-mps"), mul(q_, val(rr[2])), mul(val(-rr[1]), r_)))
-        va = fn(b + "va-mps", add(pp("v-mps"), mul(r_, val(rr[0])), mul(val(-rr[2]), p_)))
-        wa = fn(b + "wa-mps", add(pp("w-mps"), mul(p_, val(rr[1])), mul(val(-rr[0]), q_)))
-        if tilts:
-            ct, st = pp("cos-tilt"), pp("sin-tilt")
-            fn(b + "uh-mps", add(mul(ct, prop(ua)), mul(st, prop(wa))),
-               "hub-axes velocity u_h = cos(tau) u + sin(tau) w")
-            fn(b + "wh-mps", sub(mul(ct, prop(wa)), mul(st, prop(ua))),
-               "w_h = cos(tau) w - sin(tau) u")
-            fn(b + "vh-mps", prop(va))
-        else:
-            fn(b + "uh-mps", prop(ua))
-            fn(b + "wh-mps", prop(wa))
-        uh, wh = pp(b + "uh-mps"), pp(b + "wh-mps")
-        fn(b + "s-mps", op("sqrt", add(mul(uh, uh), mul(wh, wh), val(eps * eps))),
-           "s = sqrt(u^2 + w^2 + eps^2) (speed_aoa)")
-        fn(b + "V-mps", sub(pp(b + "s-mps"), val(eps)), "V = s - eps")
-        fn(b + "alpha-rad", mul(val(2.0), op("atan2", wh, add(uh, pp(b + "s-mps")))),
-           "alpha = 2 atan2(w, u + s)")
-        fn(b + "mu", div(pp(b + "V-mps"), pp("vt-mps")), "mu = V / (Omega_f R)")
-        if hover:
-            mu = pp(b + "mu")
-            fn(b + "dmux", sub(div(uh, pp("vt-mps")), mul(mu, op("cos", pp(b + "alpha-rad")))),
-               "mu_x - mu cos(alpha) (hover first-order term)")
-            fn(b + "dmuz", sub(div(wh, pp("vt-mps")), mul(mu, op("sin", pp(b + "alpha-rad")))),
-               "mu_z - mu sin(alpha)")
-            fn(b + "beta", op("pow", op("max", val(0.0), sub(val(1.0), mul(
-                div(mu, val(HOVER_BLEND_MU)), div(mu, val(HOVER_BLEND_MU))))), val(3.0)),
-               "hover blend (1 - (mu / mu_b)^2)^3, 0 beyond mu_b")
-        phi = _basis_functions(fn, pp, tab.mu, b + "mu", f"basis/{b}mu/")
-        psi = _basis_functions(fn, pp, tab.alpha, b + "alpha-rad", f"basis/{b}alpha/")
-        T = {}
-        for ia, na in enumerate(phi):
-            for ib, nb in enumerate(psi):
-                for ic, nc in enumerate(chi):
-                    T[ia, ib, ic] = fn(f"basis/{b}T{ia}_{ib}_{ic}",
-                                       mul(pp(na), pp(nb), pp(nc)))
-        for j, ch in enumerate(tab.channels):
-            quantity = next((ch[len(o) + 1:] for o in owners if ch.startswith(o + "_")
-                             and ch[len(o) + 1:] in _QUANT), None)
-            if quantity not in _QUANT or (quantity == "power" and not opt.power):
-                continue
-            expr = add(*(mul(val(D[i + (j,)]), prop(t)) for i, t in T.items()))
-            if hover:
-                expr = add(expr, mul(pp(b + "beta"), add(
-                    mul(add(*(mul(val(HA[c, j]), pp(n)) for c, n in enumerate(chi))),
-                        pp(b + "dmux")),
-                    mul(add(*(mul(val(HB[c, j]), pp(n)) for c, n in enumerate(chi))),
-                        pp(b + "dmuz")))))
-            fn(f"coef/{ch}", expr, f"table channel {ch}: the table's B-spline in the truncated-"
-               "power basis, + the hover first-order term")
-            kind = _kind(ch)
-            scale = {"force": "qF-N", "moment": "qM-Nm", "power": "qP-W"}[kind]
-            unit_s = {"force": "N", "moment": "Nm", "power": "W"}[kind]
-            fn(f"{ch}-{unit_s}", mul(pp(f"coef/{ch}"), pp(scale)))
-        if unit == "body":
+    b = f"{unit}/"
+    ua = fn(b + "ua-mps", add(pp("u-mps"), mul(q_, val(rr[2])), mul(val(-rr[1]), r_)))
+    va = fn(b + "va-mps", add(pp("v-mps"), mul(r_, val(rr[0])), mul(val(-rr[2]), p_)))
+    wa = fn(b + "wa-mps", add(pp("w-mps"), mul(p_, val(rr[1])), mul(val(-rr[0]), q_)))
+    if tilts:
+        ct, st = pp("cos-tilt"), pp("sin-tilt")
+        fn(b + "uh-mps", add(mul(ct, prop(ua)), mul(st, prop(wa))),
+           "hub-axes velocity u_h = cos(tau) u + sin(tau) w")
+        fn(b + "wh-mps", sub(mul(ct, prop(wa)), mul(st, prop(ua))),
+           "w_h = cos(tau) w - sin(tau) u")
+        fn(b + "vh-mps", prop(va))
+    else:
+        fn(b + "uh-mps", prop(ua))
+        fn(b + "wh-mps", prop(wa))
+    uh, wh = pp(b + "uh-mps"), pp(b + "wh-mps")
+    fn(b + "s-mps", op("sqrt", add(mul(uh, uh), mul(wh, wh), val(eps * eps))),
+       "s = sqrt(u^2 + w^2 + eps^2) (speed_aoa)")
+    fn(b + "V-mps", sub(pp(b + "s-mps"), val(eps)), "V = s - eps")
+    fn(b + "alpha-rad", mul(val(2.0), op("atan2", wh, add(uh, pp(b + "s-mps")))),
+       "alpha = 2 atan2(w, u + s)")
+    fn(b + "mu", div(pp(b + "V-mps"), pp("vt-mps")), "mu = V / (Omega_f R)")
+    if not hover:
+        return
+    mu = pp(b + "mu")
+    fn(b + "dmux", sub(div(uh, pp("vt-mps")), mul(mu, op("cos", pp(b + "alpha-rad")))),
+       "mu_x - mu cos(alpha) (hover first-order term)")
+    fn(b + "dmuz", sub(div(wh, pp("vt-mps")), mul(mu, op("sin", pp(b + "alpha-rad")))),
+       "mu_z - mu sin(alpha)")
+    x = div(mu, val(HOVER_BLEND_MU))
+    fn(b + "beta", op("pow", op("max", val(0.0), sub(val(1.0), mul(x, x))), val(3.0)),
+       "hover blend (1 - (mu / mu_b)^2)^3, 0 beyond mu_b")
+
+
+def _unit_channels(fn, tab, unit: str, owners, chi, spline, opt: ExportOptions) -> None:
+    """The unit's table channels: sum D_abc phi_a(mu) psi_b(alpha) chi_c(k) (+ the hover
+    term beta (a(k) dmu_x + b(k) dmu_z)), then dimensional: coefficient x scale."""
+    D, hover = spline
+    b = f"{unit}/"
+    phi = _basis_functions(fn, tab.mu, b + "mu", f"basis/{b}mu/")
+    psi = _basis_functions(fn, tab.alpha, b + "alpha-rad", f"basis/{b}alpha/")
+    T = {(ia, ib, ic): fn(f"basis/{b}T{ia}_{ib}_{ic}", mul(pp(na), pp(nb), pp(nc)))
+         for ia, na in enumerate(phi) for ib, nb in enumerate(psi) for ic, nc in enumerate(chi)}
+    for j, ch in enumerate(tab.channels):
+        quantity = next((ch[len(o) + 1:] for o in owners if ch.startswith(o + "_")
+                         and ch[len(o) + 1:] in _QUANT), None)
+        if quantity is None or (quantity == "power" and not opt.power):
             continue
-        _unit_loads(fn, pp, unit, np.asarray(point, float), rr, model, ef)
-    _gyro(fn, pp, model)
-    for axis in ("X", "Y", "Z", "ROLL", "PITCH", "YAW"):   # empty: the loads are reactions
-        ET.SubElement(aero, "axis", name=axis)
-    return aero
+        expr = add(*(mul(val(D[i + (j,)]), prop(t)) for i, t in T.items()))
+        if hover is not None:
+            HA, HB = hover
+            expr = add(expr, mul(pp(b + "beta"), add(
+                mul(add(*(mul(val(HA[c, j]), pp(n)) for c, n in enumerate(chi))),
+                    pp(b + "dmux")),
+                mul(add(*(mul(val(HB[c, j]), pp(n)) for c, n in enumerate(chi))),
+                    pp(b + "dmuz")))))
+        fn(f"coef/{ch}", expr, f"table channel {ch}: the table's B-spline in the truncated-"
+           "power basis, + the hover first-order term")
+        kind = _kind(ch)
+        scale = {"force": "qF-N", "moment": "qM-Nm", "power": "qP-W"}[kind]
+        unit_s = {"force": "N", "moment": "Nm", "power": "W"}[kind]
+        fn(f"{ch}-{unit_s}", mul(pp(f"coef/{ch}"), pp(scale)))
 
 
 _QUANT = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "power")
@@ -316,7 +340,7 @@ def _kind(ch: str) -> str:
     return channel_kind(ch)
 
 
-def _unit_loads(fn, pp, unit, r, rr, model, ef):
+def _unit_loads(fn, unit, r, model, ef):
     """One ducted-fan unit: rotor + duct in hub axes, ram drag, vanes, turned to body axes."""
     b = f"{unit}/"
     fz = pp(f"{unit}_Fz-N")
@@ -358,7 +382,7 @@ def _unit_loads(fn, pp, unit, r, rr, model, ef):
     fn(b + "Mz-vane-Nm", mul(ex, fvy))
 
 
-def _gyro(fn, pp, model):
+def _gyro(fn, model):
     """Rotor angular momentum h_r = z_h J_r sum s_i Omega_i and M = -(w x h_r) - dh_r/dt with
     dOmega_i/dt = (Omega_c,i - Omega_i) / tau_m (the motor lag)."""
     J = model.J_r
@@ -491,7 +515,11 @@ def _main_file(model, name: str) -> ET.Element:
             ET.SubElement(lo, a).text = "0"
     mb = ET.SubElement(root, "mass_balance")
     I_ = np.asarray(model.inertia, float)
-    I_ = np.diag(I_) if I_.ndim == 2 else I_
+    if I_.ndim == 2:
+        if np.any(np.abs(I_ - np.diag(np.diag(I_))) > 0):
+            raise ConfigError(f"{v.source}: mass.inertia has products of inertia; the JSBSim "
+                              "export writes principal moments only")
+        I_ = np.diag(I_)
     for tag, x in zip(("ixx", "iyy", "izz"), I_, strict=True):
         ET.SubElement(mb, tag, unit="SLUG*FT2").text = repr(float(x) / SLUG_FT2)
     ET.SubElement(mb, "emptywt", unit="LBS").text = repr(model.mass / SLUG * JSBSIM_SLUGTOLB)
@@ -518,7 +546,8 @@ def approximations(err: float, rho: float) -> list[str]:
         "hard clip d inside the limits; s = 20 RPM for the speed command, 1 % of the slew limit, "
         "0.2 deg for vanes and tilt) are JSBSim hard clips (clipto, rate_limit).",
         "Motors: dOmega/dt = sat((Omega_c - Omega)/tau, -S, S) is a JSBSim <actuator> with "
-        "<lag> 1/tau (Tustin-discretised first-order lag) followed by <rate_limit> S; the "
+        "<lag> 1/tau (Tustin-discretised first-order lag; its coefficients are computed from "
+        "the time step when the aircraft loads: set dt first) followed by <rate_limit> S; the "
         "rotor-angular-momentum reaction uses (Omega_c - Omega)/tau.",
         "Fan-speed guard: the flight model clips Omega to [0.5 rpm_min, 2 rpm_max] inside the "
         "loads; JSBSim's RPM never leaves [rpm_min, rpm_max] (clipped command, lag), so it is "
@@ -526,9 +555,10 @@ def approximations(err: float, rho: float) -> list[str]:
         "Earth: a spherical, non-rotating planet of WGS84 radius with g = 9.80665 m/s^2 at the "
         "surface (the flight model's flat, non-rotating earth; JSBSim's gravity falls by "
         "3.1e-6 m/s^2 per metre of altitude). Fly near sea level.",
-        "Density: JSBSim's atmosphere (atmosphere/rho-slugs_ft3, 1.2250 kg/m^3 at sea level in "
-        "its standard atmosphere) replaces the flight model's constant table density "
-        f"({rho:g} kg/m^3 here).",
+        "Density: JSBSim's atmosphere (atmosphere/rho-slugs_ft3; 1.22501 kg/m^3 at sea level in "
+        "its standard atmosphere, and falling with altitude) replaces the flight model's "
+        f"constant table density ({rho:g} kg/m^3 here); `ductuav jsbsim` offsets the "
+        "atmosphere's temperature (atmosphere/delta-T) so that they agree at the start.",
         "Integration: JSBSim's own schemes (set simulation/integrator/* properties; ductuav "
         "jsbsim sets Adams-Bashforth 3 for rates and positions) instead of RK4.",
         "Turbulence and the SAS of scenario files are not exported (JSBSim has its own "
@@ -547,8 +577,10 @@ def _readme(model, opt: ExportOptions, err, record) -> str:
              "fdm = jsbsim.FGFDMExec(None)",
              "fdm.set_aircraft_path('<out>/aircraft'); fdm.set_engine_path('<out>/aircraft')",
              "fdm.set_systems_path('<out>/aircraft')",
+             "fdm.set_dt(0.005)                     # before loading (the motor lags)",
              f"fdm.load_model('{opt.name}')",
-             "fdm['fcs/front-rpm-cmd'] = 7148; fdm['fcs/aft-rpm-cmd'] = 7166",
+             "fdm['fcs/front-rpm-cmd'] = RPM_FRONT  # e.g. from ductuav trim --json",
+             "fdm['fcs/aft-rpm-cmd'] = RPM_AFT",
              "fdm.run_ic(); fdm.run()", "```", "",
              "or `ductuav jsbsim trim|run` (the trim of `ductuav trim`, the inputs of a "
              "scenario file).", "",
