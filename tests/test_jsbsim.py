@@ -125,7 +125,10 @@ def test_cli_jsbsim_run(aircraft, tmp_path):
                   'speed_m_s = 5.0\n[[input]]\nchannel = "rpm_front"\nkind = "step"\n'
                   'time_s = 0.1\namplitude_rpm = 20.0\n')
     out = tmp_path / "run"
-    assert main(["jsbsim", "run", str(sc), "--aircraft", str(aircraft), "--out", str(out)]) == 0
+    assert main(["jsbsim", "run", str(sc), "--aircraft", str(aircraft), "--out", str(out),
+                 "--compare"]) == 0
     rows = (out / "results_jsbsim.csv").read_text().splitlines()
     assert len(rows) == 1 + 101
-    assert json.loads((out / "run.json").read_text())["steps"] == 100
+    rec = json.loads((out / "run.json").read_text())
+    assert rec["steps"] == 100
+    assert max(rec["error_over_peak"][k] for k in ("p", "q", "theta")) < 0.02

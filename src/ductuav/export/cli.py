@@ -152,44 +152,55 @@ def _aircraft_dir(args, model, stack):
     return f"{tmp}/ac"
 
 
-def cmd_jsbsim(args) -> int:
+def cmd_jsbsim_run(args) -> int:
     import contextlib
-    import math as _m
+    from pathlib import Path
+
+    from ..dynamics.scenario import load_scenario, write_csv
+    from ..dynamics.vehicle_model import load_flight_model
+    from .jsbsim import write_folder
+    from .jsbsim_fly import compare, fly_scenario
+    from .openfoam import check_out_dir
+    out = Path(args.out).absolute()
+    check_out_dir(out, args.force)                             # before the work
+    sc = load_scenario(args.scenario)
+    model = load_flight_model(args.table or sc.table, args.vehicle)
+    with contextlib.ExitStack() as stack:
+        run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
+    summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1), "dt_s": sc.dt,
+               "jsbsim_wall_s": run.wall_s,
+               "real_time_factor": float(run.t[-1] / run.wall_s), "trim": tr.to_dict()}
+    if args.compare:
+        from ..dynamics.simulate import simulate
+        sim = simulate(model, tr.state, tr.control, sc.duration, sc.dt, signals=sc.signals)
+        summary["error_over_peak"] = compare(run, sim)
+    write_folder(out, {"results_jsbsim.csv": lambda p: write_csv(p, run.columns()),
+                       "run.json": lambda p: p.write_text(dumps_json(summary) + "\n")},
+                 "jsbsim run")
+    if args.json:
+        print(dumps_json(summary))
+        return 0
+    print(f"wrote {out / 'results_jsbsim.csv'}; JSBSim ran {run.t[-1]:g} s in "
+          f"{run.wall_s:.2f} s ({summary['real_time_factor']:.1f}x real time)")
+    if args.compare:
+        err = summary["error_over_peak"]
+        print("max |JSBSim - ductuav| / peak response: " + ", ".join(
+            f"{k} {100 * err[k]:.2f} %" for k in ("p", "q", "r", "phi", "theta", "psi")))
+    return 0
+
+
+def cmd_jsbsim_trim(args) -> int:
+    import contextlib
 
     from ..dynamics.vehicle_model import load_flight_model
-    from .jsbsim_fly import check_trim, fly_scenario
-    if args.jsbsim_command == "run":
-        from pathlib import Path
-
-        from ..dynamics.scenario import load_scenario, write_csv
-        from .openfoam import check_out_dir
-        out = Path(args.out).absolute()
-        check_out_dir(out, args.force)
-        sc = load_scenario(args.scenario)
-        model = load_flight_model(args.table or sc.table, args.vehicle)
-        with contextlib.ExitStack() as stack:
-            run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
-        summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1),
-                   "dt_s": sc.dt, "jsbsim_wall_s": run.wall_s,
-                   "real_time_factor": float(run.t[-1] / run.wall_s), "trim": tr.to_dict()}
-        from .jsbsim import write_folder
-        write_folder(out, {"results_jsbsim.csv": lambda p: write_csv(p, run.columns()),
-                           "run.json": lambda p: p.write_text(dumps_json(summary) + "\n")},
-                     "jsbsim run")
-        print(dumps_json(summary) if args.json else
-              f"wrote {out / 'results_jsbsim.csv'}; JSBSim ran {run.t[-1]:g} s in "
-              f"{run.wall_s:.2f} s ({summary['real_time_factor']:.1f}x real time)")
-        return 0
+    from .jsbsim_fly import check_trim
     model = load_flight_model(args.table, args.vehicle)
     with contextlib.ExitStack() as stack:
         c = check_trim(model, _aircraft_dir(args, model, stack), args.speed,
-                       climb=_m.radians(args.climb_deg))
-    d = c.to_dict()
-    if args.json:
-        print(dumps_json(d))
-    else:
-        print(f"trim V {args.speed:g} m/s: JSBSim accelerations at ductuav's trim state: "
-              f"linear max {c.linear_max:.2e} m/s^2, angular max {c.angular_max:.2e} rad/s^2")
+                       climb=math.radians(args.climb_deg))
+    print(dumps_json(c.to_dict()) if args.json else
+          f"trim V {args.speed:g} m/s: JSBSim accelerations at ductuav's trim state: "
+          f"linear max {c.linear_max:.2e} m/s^2, angular max {c.angular_max:.2e} rad/s^2")
     return 0
 
 
@@ -211,8 +222,10 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
         p = jsub.add_parser(name, help=hlp)
         if name == "run":
             p.add_argument("scenario", help="scenario TOML (simulation, no SAS/turbulence)")
-            p.add_argument("--out", required=True, help="output folder")
-            p.add_argument("--force", action="store_true")
+            p.add_argument("--out", required=True, help="output folder (created; see --force)")
+            p.add_argument("--force", action="store_true", help="replace a non-empty --out")
+            p.add_argument("--compare", action="store_true",
+                           help="also run ductuav simulate; errors / peak in run.json")
         else:
             p.add_argument("--speed", type=finite_float(0.0, 40.0), default=0.0,
                            help="airspeed [m/s]")
@@ -221,4 +234,4 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
         p.add_argument("--table", help="aero table (default: the shipped one)")
         p.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
         p.add_argument("--json", action="store_true")
-        p.set_defaults(func=cmd_jsbsim)
+        p.set_defaults(func=cmd_jsbsim_run if name == "run" else cmd_jsbsim_trim)
