@@ -10,6 +10,7 @@ JSBSim's c172x (reference), the exported aircraft (``fdm.run()`` only), and our 
 from __future__ import annotations
 
 import argparse
+import shutil
 import tempfile
 import time
 import warnings
@@ -42,7 +43,10 @@ def main() -> int:
     c172 = jsbsim.FGFDMExec(None)
     c172.set_debug_level(0)
     c172.set_dt(args.dt)
+    out_dir = tempfile.mkdtemp(prefix="jsbsim_bench_")   # c172x's <output> CSV goes there
+    c172.set_output_path(out_dir)
     c172.load_model("c172x")
+    c172.disable_output()
     c172["ic/h-sl-ft"] = 3000.0
     c172["ic/vc-kts"] = 100.0
     c172.run_ic()
@@ -50,6 +54,7 @@ def main() -> int:
     for _ in range(n):
         c172.run()
     rows.append(("JSBSim c172x (reference)", time.perf_counter() - t0))
+    shutil.rmtree(out_dir, ignore_errors=True)
     with tempfile.TemporaryDirectory() as tmp:
         write_aircraft(model, f"{tmp}/ac")
         fdm = load_fdm(f"{tmp}/ac", args.dt)
