@@ -106,6 +106,22 @@ def check_out_dir(path, option: str = "--out") -> Path:
     return p
 
 
+def check_export_dir(out, force: bool, what: str = "export") -> Path:
+    """Validate an exported case folder (an OpenFOAM case, a JSBSim aircraft) before the
+    work: its parent exists and is writable, and it is absent, empty, or ``force`` is given.
+    Returns the absolute path."""
+    p = Path(out).absolute()
+    if not p.parent.is_dir():
+        raise ConfigError(f"{what}: the parent folder {p.parent} does not exist")
+    if not os.access(p.parent, os.W_OK | os.X_OK):
+        raise ConfigError(f"{what}: the folder {p.parent} is not writable")
+    if p.exists() and not p.is_dir():
+        raise ConfigError(f"{what}: {p} exists and is not a folder")
+    if p.is_dir() and any(p.iterdir()) and not force:
+        raise ConfigError(f"{what}: {p} exists and is not empty (use --force to replace it)")
+    return p
+
+
 def check_out_file(path, option: str = "--out") -> Path:
     """Validate an output file before the work: not a folder, its folder writable."""
     p = Path(path)
@@ -247,7 +263,7 @@ def _exchange(a: Path, b: Path) -> bool:
     raise OSError(err, os.strerror(err), str(b))
 
 
-def _move_into_place(tmp: Path, final: Path) -> None:
+def replace_folder(tmp: Path, final: Path) -> None:
     """Rename ``tmp`` onto ``final``; an existing ``final`` ends up in ``tmp`` (to remove)."""
     if not final.exists():
         os.rename(tmp, final)
@@ -274,7 +290,7 @@ def result_folder(out) -> Iterator[ResultFolder]:
     try:
         yield folder
         folder._commit()
-        _move_into_place(tmp, final)
+        replace_folder(tmp, final)
     except OSError as exc:
         where = str(exc.filename or "").replace(str(tmp), str(final))
         raise OutputError(f"{final}: could not write {where or 'the results'} "

@@ -133,13 +133,12 @@ def add_export_parser(subparsers) -> None:
 
 # --- JSBSim (issue 20): ``export jsbsim`` and ``jsbsim trim|run`` --------------------------------
 def cmd_export_jsbsim(args) -> int:
-    from pathlib import Path
 
     from ..dynamics.vehicle_model import load_flight_model
+    from ..io import check_export_dir
     from .jsbsim import ExportOptions, write_aircraft
-    from .openfoam import check_out_dir
     opt = ExportOptions(name=args.name)
-    check_out_dir(Path(args.out).absolute(), args.force)      # before the work
+    check_export_dir(args.out, args.force)                     # before the work
     rec = write_aircraft(load_flight_model(args.table, args.vehicle), args.out,
                          opt, force=args.force)
     out = {"aircraft": f"{args.out}/aircraft/{rec['name']}/{rec['name']}.xml",
@@ -160,15 +159,12 @@ def _aircraft_dir(args, model, stack):
 
 def cmd_jsbsim_run(args) -> int:
     import contextlib
-    from pathlib import Path
 
-    from ..dynamics.scenario import load_scenario, write_csv
+    from ..dynamics.scenario import load_scenario
     from ..dynamics.vehicle_model import load_flight_model
-    from .jsbsim import write_folder
+    from ..io import check_out_dir, result_folder, write_csv
     from .jsbsim_fly import compare, fly_scenario
-    from .openfoam import check_out_dir
-    out = Path(args.out).absolute()
-    check_out_dir(out, args.force)                             # before the work
+    out = check_out_dir(args.out).absolute()                   # before the work
     sc = load_scenario(args.scenario)
     model = load_flight_model(args.table or sc.table, args.vehicle)
     with contextlib.ExitStack() as stack:
@@ -180,9 +176,9 @@ def cmd_jsbsim_run(args) -> int:
         from ..dynamics.simulate import simulate
         sim = simulate(model, tr.state, tr.control, sc.duration, sc.dt, signals=sc.signals)
         summary["error_over_peak"] = compare(run, sim)
-    write_folder(out, {"results_jsbsim.csv": lambda p: write_csv(p, run.columns()),
-                       "run.json": lambda p: p.write_text(dumps_json(summary) + "\n")},
-                 "jsbsim run")
+    with result_folder(out) as folder:
+        write_csv(folder / "results_jsbsim.csv", run.columns())
+        folder.meta.update(summary)
     if args.json:
         print(dumps_json(summary))
         return 0
@@ -228,16 +224,18 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
         p = jsub.add_parser(name, help=hlp)
         if name == "run":
             p.add_argument("scenario", help="scenario TOML (simulation, no SAS/turbulence)")
-            p.add_argument("--out", required=True, help="output folder (created; see --force)")
-            p.add_argument("--force", action="store_true", help="replace a non-empty --out")
+            p.add_argument("--out", required=True,
+                           help="result folder (results_jsbsim.csv, run.json); new, empty or "
+                                "an earlier result")
             p.add_argument("--compare", action="store_true",
                            help="also run ductuav simulate; errors / peak in run.json")
         else:
             p.add_argument("--speed", type=finite_float(0.0, 40.0), default=0.0,
                            help="airspeed [m/s]")
-            p.add_argument("--climb-deg", type=finite_float(-30.0, 30.0), default=0.0)
+            p.add_argument("--climb-deg", type=finite_float(-30.0, 30.0), default=0.0,
+                           help="flight-path angle [deg] (default %(default)s)")
         p.add_argument("--aircraft", help="exported folder (default: export to a temporary one)")
         p.add_argument("--table", help="aero table (default: the shipped one)")
         p.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
-        p.add_argument("--json", action="store_true")
+        p.add_argument("--json", action="store_true", help="print JSON")
         p.set_defaults(func=cmd_jsbsim_run if name == "run" else cmd_jsbsim_trim)

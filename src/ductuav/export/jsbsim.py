@@ -636,10 +636,9 @@ def aircraft_files(model, opt: ExportOptions) -> tuple[dict[str, str], dict]:
 def write_aircraft(model, out, opt: ExportOptions | None = None, *, force: bool = False) -> dict:
     """Write the JSBSim aircraft of a :class:`FlightModel` into ``out`` (a temporary sibling
     folder renamed at the end). Returns the provenance record."""
-    from .openfoam import check_out_dir
+    from ..io import check_export_dir
     opt = opt or ExportOptions()
-    out = Path(out).absolute()
-    check_out_dir(out, force)
+    out = check_export_dir(out, force)
     files, record = aircraft_files(model, opt)
     write_folder(out, {rel: (lambda p, t=text: p.write_text(t)) for rel, text in files.items()},
                  "export jsbsim")
@@ -649,13 +648,13 @@ def write_aircraft(model, out, opt: ExportOptions | None = None, *, force: bool 
 def write_folder(out: Path, writers: dict, what: str) -> None:
     """Fill a temporary sibling of ``out`` ({relative path: writer(path)}), then rename it to
     ``out`` (replacing an old one): no half-written folder is left. OSError -> ConfigError."""
-    from .openfoam import _replace_dir
+    from ..io import replace_folder
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
         for rel, writer in writers.items():
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             writer(tmp / rel)
-        _replace_dir(tmp, out)
+        replace_folder(tmp, out)
     except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         if isinstance(exc, OSError):

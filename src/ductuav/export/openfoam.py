@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import tempfile
 from dataclasses import asdict
@@ -54,6 +53,7 @@ from .. import __version__
 from ..errors import ConfigError
 from ..flow.geometry import Geometry
 from ..flow.grid import HAMMOND_HEIGHT, HAMMOND_WIDTH  # noqa: F401
+from ..io import check_export_dir, replace_folder
 from . import foam_format as ff
 from .openfoam_mesh import (  # noqa: F401  (re-exported)
     TUNNEL_LENGTH,
@@ -282,25 +282,10 @@ def case_record(vehicle, opt: CaseOptions, lay: Layout, geo: Geometry) -> dict:
                       "z_bottom": max(geo.z_bot, geo.z_ring_bot)}}
 
 
-def check_out_dir(out: Path, force: bool) -> None:
-    """ConfigError unless ``out`` can be (re)placed: its parent exists and is writable, and it
-    is absent, empty, or ``force`` is given."""
-    parent = out.parent
-    if not parent.is_dir():
-        raise ConfigError(f"export: the parent folder {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ConfigError(f"export: the folder {parent} is not writable")
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"export: {out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ConfigError(f"export: {out} exists and is not empty (use --force to replace it)")
-
-
 def write_case(vehicle, opt: CaseOptions, out: str | Path, force: bool = False) -> dict:
     """Write the case into ``out`` (a temporary sibling folder, renamed at the end, so no
     half-written case is left). Returns the case record (also ``out/ductuav_case.json``)."""
-    out = Path(out).absolute()
-    check_out_dir(out, force)
+    out = check_export_dir(out, force)
     files, lay, geo = case_files(vehicle, opt)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
@@ -315,7 +300,7 @@ def write_case(vehicle, opt: CaseOptions, out: str | Path, force: bool = False) 
         record = case_record(vehicle, opt, lay, geo)
         record["stl_triangles"] = write_surfaces(tri_dir, geo, opt.stl_cell)
         (tmp / "ductuav_case.json").write_text(json.dumps(record, indent=2) + "\n")
-        _replace_dir(tmp, out)
+        replace_folder(tmp, out)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         raise ConfigError(f"export: cannot write the case {out}: {exc}") from None
@@ -323,15 +308,3 @@ def write_case(vehicle, opt: CaseOptions, out: str | Path, force: bool = False) 
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return record
-
-
-def _replace_dir(new: Path, out: Path) -> None:
-    if out.is_dir() and any(out.iterdir()):
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-        os.replace(out, old / "case")
-        os.replace(new, out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        if out.is_dir():
-            out.rmdir()
-        os.replace(new, out)
