@@ -6,17 +6,19 @@ flow and at incidence, a flat plate at 5 deg, against independent predictions.
 
 Cases (10 m/s, free air, no fan; --cases picks some by name):
   ring-axial, ring-8.7   the vehicle's duct ring (24 mm wall, 12 mm lips), axial / 8.7 deg
-  ring-sharp-8.7         the same ring with the vehicle's sharp exit edge, 8.7 deg
+  ring-sharp-axial, ring-sharp-8.7   the same ring with the vehicle's sharp exit edge
   thin-axial, thin-4.4, thin-8.7   the same ring 4 mm thin (mid-wall D = 0.267 m, c = 0.10 m)
   plate-5                2-D plate, c = 0.10 m, 2 mm, grid-aligned, the stream at 5 deg
 Per case: two flow-through times, then the mean over 0.5 more. Ring: mass flow through the
 bore at mid-chord over rho V_axial pi R_i^2, C_D and C_L on D c (wind axes). References:
 ring C_L = the vortex lattice of ductuav.canonical.ring_wing (thin ring, converged lattice);
 plate C_L = the discrete-vortex plate between free-jet boundaries at the box's height
-(ductuav.canonical.plate_2d). Criteria (the issue's): ring axial mdot >= 0.97 and C_D < 0.25;
-ring C_L within 20 % of the lattice; plate within 10 %. Each row says PASS or FAIL; the exit
-code is 1 when any row fails. ``--json`` is written atomically after each case; a rerun with
-the same file skips the cases it holds.
+(ductuav.canonical.plate_2d); the thick (24 mm) ring: the OpenFOAM RANS of the same shape
+(docs/openfoam_reference/ring24*.json) where it has run. Criteria (the issue's): ring axial
+mdot >= 0.97 and C_D < 0.25; ring C_L within 20 % of the lattice; plate within 10 %; thick
+ring against its RANS: C_D within 30 %, C_L within 20 % or 0.05. Each row says PASS or FAIL;
+the exit code is 1 when any row fails. ``--json`` is written atomically after each case; a
+rerun with the same file skips the cases it holds.
 """
 
 from __future__ import annotations
@@ -35,17 +37,34 @@ from ductuav.flow.walls import WALL_MODELS
 from ductuav.io import write_text_atomic
 
 D, C = 0.267, 0.10
-CASES = {"ring-axial": (0.024, 0.0), "ring-8.7": (0.024, 8.7), "ring-sharp-8.7": (0.024, 8.7),
+CASES = {"ring-axial": (0.024, 0.0), "ring-8.7": (0.024, 8.7), "ring-sharp-axial": (0.024, 0.0),
+         "ring-sharp-8.7": (0.024, 8.7),
          "thin-axial": (0.004, 0.0), "thin-4.4": (0.004, 4.4), "thin-8.7": (0.004, 8.7),
          "plate-5": (0.002, 5.0)}
 
 
+#: the RANS of the same thick ring (scripts/openfoam_reference.py), where it has run
+RANS = {"ring-axial": "ring24_axial", "ring-8.7": "ring24_inc8.7",
+        "ring-sharp-8.7": "ring24sharp_inc8.7", "ring-sharp-axial": "ring24sharp_axial"}
+RANS_DIR = Path(__file__).resolve().parents[1] / "docs" / "openfoam_reference"
+
+
 def verdicts(name, r, refs):
-    """[(criterion text, pass)] of one case."""
+    """[(criterion text, pass)] of one case: the issue's criteria, and for the thick ring the
+    RANS of the same shape (C_D within 30 %; C_L within 20 % or 0.05)."""
+    rans = refs.get("rans", {}).get(name)
     if name.endswith("axial"):
-        return [(f"mdot/(rho V A) {r['mdot_ratio']:.3f} >= 0.97 (open area: "
-                 f"{r['mdot_open_ratio']:.3f})", r["mdot_ratio"] >= 0.97),
-                (f"C_D {r['CD']:.3f} < 0.25", r["CD"] < 0.25)]
+        out = [(f"mdot/(rho V A) {r['mdot_ratio']:.3f} >= 0.97 (open area: "
+                f"{r['mdot_open_ratio']:.3f})", r["mdot_ratio"] >= 0.97),
+               (f"C_D {r['CD']:.3f} < 0.25", r["CD"] < 0.25)]
+        if rans:
+            out.append((f"C_D {r['CD']:.3f} vs RANS {rans['CD']:.3f} (within 30 %)",
+                        abs(r["CD"] / rans["CD"] - 1.0) <= 0.30))
+        return out
+    if rans:
+        tol = max(0.2 * abs(rans["CL"]), 0.05)
+        return [(f"C_L {r['CL']:.3f} vs RANS {rans['CL']:.3f} (within {tol:.3f})",
+                 abs(r["CL"] - rans["CL"]) <= tol)]
     ref = refs[name]
     tol = 0.10 if name == "plate-5" else 0.20
     err = r["CL"] / ref - 1.0
@@ -54,11 +73,16 @@ def verdicts(name, r, refs):
 
 
 def references(h_list):
+    """Thin rings: the vortex lattice; the plate: the channel plate; the thick ring: the RANS
+    of the same shape where its JSON is in docs/openfoam_reference/ (the thin-ring lattice is
+    not that section's lift), else the lattice."""
     refs = {f"thin-{a}": ring_wing.solve_ring_wing(math.radians(float(a)), D, C).CL
             for a in ("4.4", "8.7")}
     refs["ring-8.7"] = refs["ring-sharp-8.7"] = refs["thin-8.7"]
     H = 0.5 * round(0.6 / h_list[0]) * h_list[0]
     refs["plate-5"] = solve_plate_in_channel(math.radians(5.0), C, H, "free_jet").CL
+    refs["rans"] = {name: json.loads(f.read_text())["ring"] for name, case in RANS.items()
+                    if (f := RANS_DIR / f"{case}.json").is_file()}
     return refs
 
 

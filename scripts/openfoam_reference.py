@@ -65,6 +65,7 @@ RING_D, RING_C, RING_V = 0.267, 0.10, 10.0
 RING_CASES = {
     "ring24_axial": (0.024, 0.0, None, dict(iterations=300, write_every=25)),
     "ring24_inc8.7": (0.024, 8.7, None, dict(iterations=300, write_every=25)),
+    "ring24sharp_axial": (0.024, 0.0, 0.0, dict(iterations=300, write_every=25)),
     "ring24sharp_inc8.7": (0.024, 8.7, 0.0, dict(iterations=300, write_every=25)),
     "ring4_inc8.7": (0.004, 8.7, None, dict(iterations=400, write_every=25, duct_level=5,
                                             stl_cell=0.0015)),
@@ -243,7 +244,7 @@ RING_HEAD = ("The bare rings (10 m/s, no fan; C_L, C_D on D c; mass flow over rh
              "|---|---|---|---|---|---|---|---|\n")
 #: OpenFOAM ring case -> our canonical case name
 OURS = {"ring24_axial": "ring-axial", "ring24_inc8.7": "ring-8.7",
-        "ring24sharp_inc8.7": "ring-sharp-8.7", "ring4_inc8.7": "thin-8.7"}
+        "ring24sharp_axial": "ring-sharp-axial", "ring24sharp_inc8.7": "ring-sharp-8.7", "ring4_inc8.7": "thin-8.7"}
 
 
 def ring_rows() -> list[str]:
