@@ -101,23 +101,34 @@ def test_an_os_error_mid_write_is_one_named_line(tmp_path, monkeypatch):
 
 
 _CHILD = """
-import os, resource, signal, sys, threading, time, types
+import os, resource, signal, sys, types
 from pathlib import Path
 import numpy as np
 from ductuav.cli.args import run_command
 from ductuav.io import result_folder, write_csv
 
-def ctrl_c_when_half_written(parent):
-    while True:                 # Ctrl-C once the temporary results.csv holds 100 kB
-        if any(p.stat().st_size > 100_000 for p in parent.glob(".run.*.tmp/results.csv")):
-            os.kill(os.getpid(), signal.SIGINT)
-            return
-        time.sleep(0.001)
+def ctrl_c_when_half_written():
+    # a real SIGINT to this process after 300,000 of the 600,001 rows (deterministic: a
+    # watcher thread polling the file size raced the write and missed it once in CI)
+    import csv
+    make = csv.writer
+
+    class Writer:
+        def __init__(self, f):
+            self.w, self.rows = make(f), 0
+
+        def writerow(self, row):
+            self.rows += 1
+            if self.rows == 300_000:
+                assert any(Path(sys.argv[1]).parent.glob(".run.*.tmp/results.csv"))
+                os.kill(os.getpid(), signal.SIGINT)
+            return self.w.writerow(row)
+
+    csv.writer = Writer
 
 def work(args):
     if args.fault == "sigint":
-        threading.Thread(target=ctrl_c_when_half_written, args=(Path(args.out).parent,),
-                         daemon=True).start()
+        ctrl_c_when_half_written()
     else:
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
