@@ -128,6 +128,9 @@ def ctrl_c_when_half_written():
 
 def work(args):
     if args.fault == "sigint":
+        # Python's own Ctrl-C handler, as in a terminal: a child started from a background
+        # job inherits SIGINT ignored (so it ran to the end and exited 0 in a nohup'd CI)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         ctrl_c_when_half_written()
     else:
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
