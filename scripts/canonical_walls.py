@@ -43,9 +43,7 @@ CASES = {"ring-axial": (0.024, 0.0), "ring-8.7": (0.024, 8.7), "ring-sharp-axial
          "plate-5": (0.002, 5.0)}
 
 
-#: the RANS of the same thick ring (scripts/openfoam_reference.py), where it has run
-RANS = {"ring-axial": "ring24_axial", "ring-8.7": "ring24_inc8.7",
-        "ring-sharp-8.7": "ring24sharp_inc8.7", "ring-sharp-axial": "ring24sharp_axial"}
+#: the RANS of the thick rings (scripts/openfoam_reference.py), where it has run
 RANS_DIR = Path(__file__).resolve().parents[1] / "docs" / "openfoam_reference"
 
 
@@ -81,8 +79,8 @@ def references(h_list):
     refs["ring-8.7"] = refs["ring-sharp-8.7"] = refs["thin-8.7"]
     H = 0.5 * round(0.6 / h_list[0]) * h_list[0]
     refs["plate-5"] = solve_plate_in_channel(math.radians(5.0), C, H, "free_jet").CL
-    refs["rans"] = {name: json.loads(f.read_text())["ring"] for name, case in RANS.items()
-                    if (f := RANS_DIR / f"{case}.json").is_file()}
+    rings = [json.loads(f.read_text())["ring"] for f in sorted(RANS_DIR.glob("ring*.json"))]
+    refs["rans"] = {g["canonical_case"]: g for g in rings if g["thickness_m"] > 0.01}
     return refs
 
 

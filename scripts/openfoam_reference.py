@@ -27,7 +27,7 @@ import numpy as np
 
 from ductuav.canonical.shapes import ring_vehicle
 from ductuav.errors import DuctUAVError
-from ductuav.export.openfoam import CaseOptions, write_case
+from ductuav.export.openfoam import RHO, CaseOptions, write_case
 from ductuav.export.openfoam_results import read_results, run_case
 from ductuav.io import json_clean
 from ductuav.vehicle import load_vehicle
@@ -62,6 +62,11 @@ CASES = {
 #: thickness [m], incidence from axial flow [deg], exit edge radius [m] (None: like the lip),
 #: CaseOptions keywords)
 RING_D, RING_C, RING_V = 0.267, 0.10, 10.0
+#: OpenFOAM ring case -> the same shape's case in scripts/canonical_walls.py (stored in the
+#: case's JSON as ring.canonical_case, which that script reads)
+OURS = {"ring24_axial": "ring-axial", "ring24_inc8.7": "ring-8.7",
+        "ring24sharp_axial": "ring-sharp-axial", "ring24sharp_inc8.7": "ring-sharp-8.7",
+        "ring4_inc8.7": "thin-8.7"}
 RING_CASES = {
     "ring24_axial": (0.024, 0.0, None, dict(iterations=300, write_every=25)),
     "ring24_inc8.7": (0.024, 8.7, None, dict(iterations=300, write_every=25)),
@@ -171,14 +176,15 @@ def ring_coefficients(name: str, res: dict) -> dict:
     ring_case takes it at mid-chord: the walls pass no air, so every bore section carries the
     same flow)."""
     t, inc, exit_radius, _ = RING_CASES[name]
-    q = 0.5 * 1.225 * RING_V ** 2
+    q = 0.5 * RHO * RING_V ** 2
     Ri = 0.5 * (RING_D - t)
     v_axial = RING_V * math.cos(math.radians(inc))
-    return {"thickness_m": t, "incidence_deg": inc, "exit_radius_m": exit_radius,
+    return {"canonical_case": OURS[name], "thickness_m": t, "incidence_deg": inc,
+            "exit_radius_m": exit_radius,
             "q_Dc_N": q * RING_D * RING_C,
             "CL": res["lift_N"] / (q * RING_D * RING_C),
             "CD": res["drag_N"] / (q * RING_D * RING_C),
-            "mdot_ratio": res["mdot_ring_kg_s"] / (1.225 * v_axial * math.pi * Ri ** 2)}
+            "mdot_ratio": res["mdot_ring_kg_s"] / (RHO * v_axial * math.pi * Ri ** 2)}
 
 
 def dominant_period(x: np.ndarray) -> float | None:
@@ -242,9 +248,6 @@ RING_HEAD = ("The bare rings (10 m/s, no fan; C_L, C_D on D c; mass flow over rh
              "`docs/canonical_walls.json`):\n\n| case | status | cells | iterations | C_L "
              "(min .. max, last 50) | C_D | mdot ratio | ours: h mm -> C_L / C_D / mdot |\n"
              "|---|---|---|---|---|---|---|---|\n")
-#: OpenFOAM ring case -> our canonical case name
-OURS = {"ring24_axial": "ring-axial", "ring24_inc8.7": "ring-8.7",
-        "ring24sharp_axial": "ring-sharp-axial", "ring24sharp_inc8.7": "ring-sharp-8.7", "ring4_inc8.7": "thin-8.7"}
 
 
 def ring_rows() -> list[str]:
@@ -254,7 +257,7 @@ def ring_rows() -> list[str]:
         r = json.loads(p.read_text())
         g, q = r["ring"], r["ring"]["q_Dc_N"]
         mine = sorted(((int(k.split("@")[1].split("mm")[0]), v) for k, v in ours.items()
-                       if k.startswith(OURS[p.stem] + "@") and k.endswith("/log-law")),
+                       if k.startswith(g["canonical_case"] + "@") and k.endswith("/log-law")),
                       key=lambda x: -x[0])
         rows.append(f"| {p.stem} | {r['status']} | {r['cells']} | {r['n_iterations']} | "
                     f"{g['CL']:.3f} ({r['lift_band_N'][0] / q:.3f} .. "

@@ -275,6 +275,23 @@ def replace_folder(tmp: Path, final: Path) -> None:
     _fsync_path(final.parent)
 
 
+def write_export_folder(out: Path, writers: dict, what: str) -> None:
+    """Fill a temporary sibling of ``out`` ({relative path: writer(path)}, in order), then
+    rename it onto ``out`` (replacing an old one): no half-written folder is left. An OSError
+    becomes a one-line ConfigError naming ``what`` and ``out``. Check ``out`` first with
+    :func:`check_export_dir`."""
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        for rel, writer in writers.items():
+            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+            writer(tmp / rel)
+        replace_folder(tmp, out)
+    except OSError as exc:
+        raise ConfigError(f"{what}: cannot write {out}: {exc}") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 @contextmanager
 def result_folder(out) -> Iterator[ResultFolder]:
     """Write a result folder atomically (see the module docstring)::

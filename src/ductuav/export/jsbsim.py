@@ -32,8 +32,6 @@ from __future__ import annotations
 import json
 import math
 import re
-import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -636,27 +634,10 @@ def aircraft_files(model, opt: ExportOptions) -> tuple[dict[str, str], dict]:
 def write_aircraft(model, out, opt: ExportOptions | None = None, *, force: bool = False) -> dict:
     """Write the JSBSim aircraft of a :class:`FlightModel` into ``out`` (a temporary sibling
     folder renamed at the end). Returns the provenance record."""
-    from ..io import check_export_dir
+    from ..io import check_export_dir, write_export_folder
     opt = opt or ExportOptions()
     out = check_export_dir(out, force)
     files, record = aircraft_files(model, opt)
-    write_folder(out, {rel: (lambda p, t=text: p.write_text(t)) for rel, text in files.items()},
-                 "export jsbsim")
+    write_export_folder(out, {rel: (lambda p, t=text: p.write_text(t))
+                              for rel, text in files.items()}, "export jsbsim")
     return record
-
-
-def write_folder(out: Path, writers: dict, what: str) -> None:
-    """Fill a temporary sibling of ``out`` ({relative path: writer(path)}), then rename it to
-    ``out`` (replacing an old one): no half-written folder is left. OSError -> ConfigError."""
-    from ..io import replace_folder
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        for rel, writer in writers.items():
-            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
-            writer(tmp / rel)
-        replace_folder(tmp, out)
-    except BaseException as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if isinstance(exc, OSError):
-            raise ConfigError(f"{what}: cannot write {out}: {exc}") from None
-        raise

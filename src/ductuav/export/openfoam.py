@@ -42,18 +42,15 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
-import tempfile
 from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
-from ..errors import ConfigError
 from ..flow.geometry import Geometry
 from ..flow.grid import HAMMOND_HEIGHT, HAMMOND_WIDTH  # noqa: F401
-from ..io import check_export_dir, replace_folder
+from ..io import check_export_dir, write_export_folder
 from . import foam_format as ff
 from .openfoam_mesh import (  # noqa: F401  (re-exported)
     TUNNEL_LENGTH,
@@ -287,24 +284,21 @@ def write_case(vehicle, opt: CaseOptions, out: str | Path, force: bool = False) 
     half-written case is left). Returns the case record (also ``out/ductuav_case.json``)."""
     out = check_export_dir(out, force)
     files, lay, geo = case_files(vehicle, opt)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        for rel, text in files.items():
-            p = tmp / rel
-            p.parent.mkdir(parents=True, exist_ok=True)
-            p.write_text(text)
-        for script in ("Allrun", "Allclean"):
-            (tmp / script).chmod(0o755)
-        tri_dir = tmp / "constant" / "triSurface"
-        tri_dir.mkdir(parents=True, exist_ok=True)
-        record = case_record(vehicle, opt, lay, geo)
-        record["stl_triangles"] = write_surfaces(tri_dir, geo, opt.stl_cell)
-        (tmp / "ductuav_case.json").write_text(json.dumps(record, indent=2) + "\n")
-        replace_folder(tmp, out)
-    except OSError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise ConfigError(f"export: cannot write the case {out}: {exc}") from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    record = case_record(vehicle, opt, lay, geo)
+
+    def text(body, script):
+        def write(p):
+            p.write_text(body)
+            if script:
+                p.chmod(0o755)
+        return write
+
+    def surfaces(p):
+        p.mkdir()
+        record["stl_triangles"] = write_surfaces(p, geo, opt.stl_cell)
+
+    writers = {rel: text(body, rel in ("Allrun", "Allclean")) for rel, body in files.items()}
+    writers["constant/triSurface"] = surfaces
+    writers["ductuav_case.json"] = lambda p: p.write_text(json.dumps(record, indent=2) + "\n")
+    write_export_folder(out, writers, "export openfoam")
     return record
