@@ -30,7 +30,7 @@ def main() -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StaleTableWarning)
         model = load_flight_model(args.table)
-    keys = ("p", "q", "r", "phi", "theta", "psi")
+    keys = ("p", "q", "r", "phi", "theta", "psi", "attitude")
     with tempfile.TemporaryDirectory() as tmp:
         ac = f"{tmp}/ac"
         write_aircraft(model, ac)

@@ -110,12 +110,14 @@ def _doublet(model, aircraft, speed, amplitude_rpm):
 @pytest.mark.parametrize("speed", [0.0, 5.0, 10.0])
 def test_pitch_doublet_matches_simulate(shipped_model, aircraft, speed):
     """5 s, +/-2 RPM differential doublet (1 s) from the hover, 5 and 10 m/s trims, dt 5 ms:
-    body rates and attitude within 2 % of their peak response (measured worst 0.07 %, 0.53 %
-    and 1.15 %, `scripts/jsbsim_crosscheck.py`; the open-loop vehicle diverges: at 5 m/s roll
-    reaches 74 deg at 5 s; from hover it drifts backwards, through the mirrored lookup of
-    rearward flight, the same in both)."""
+    body rates, pitch and attitude (the rotation between the two) within 2 % of their peak
+    response (`scripts/jsbsim_crosscheck.py` prints them; the open-loop vehicle diverges: at
+    5 m/s roll reaches 74 deg at 5 s; from hover it drifts backwards and at 10 m/s it tumbles
+    into rearward flight, through the mirrored lookup and its turned odd loads, the same in
+    both). At 10 m/s theta passes 89.4 deg at 4.2 s, where phi and psi alone are ill-defined
+    (their error there says nothing), so the attitude is compared as one rotation."""
     err = _doublet(shipped_model, aircraft, speed, 2.0)
-    for k in ("p", "q", "r", "phi", "theta", "psi"):
+    for k in ("p", "q", "r", "theta", "attitude"):
         assert err[k] < 0.02, (k, err)
 
 

@@ -570,6 +570,49 @@ def test_owner_subset_loads_equal_full(cubic_table):
         t.loads(1.0, 0.0, 760.0, 800.0, owners=("tail",))
 
 
+def _loads_vector(t, u, w, om):
+    """loads() at (u, w) as coefficients (the table's channel units, where odd_projection
+    applies)."""
+    from ductuav.tables.store import channel_scale
+    ld = t.loads(u, w, om, om)
+    return np.array([float(ld[c]) / float(channel_scale(c, t.rho, t.radius, om))
+                     for c in t.channels])
+
+
+def test_rearward_flight_turns_the_odd_loads(cubic_table):
+    """Rearward flight (tables.interp docstring): beyond the 10 deg band about axial flow each
+    owner's odd part (F_x, F_y, hub M_x, M_y; ducts about their fan's hub) is the forward
+    value reflected about the axial-flow line, so odd(-u) + odd(u) does not depend on u, and
+    the even part is the forward value; forward flight is the table's own value; the loads
+    are continuous across u = 0; the total drag opposes the motion both ways."""
+    t = cubic_table
+    om = 7000.0 * np.pi / 30
+    P = t.odd_projection(tuple(range(len(t.channels))))
+    even = np.eye(len(t.channels)) - P
+    assert np.allclose(P @ P, P)                         # a projection
+    for w in (0.0, -2.0, 1.5):
+        fwd = {u: _loads_vector(t, u, w, om) for u in (3.0, 6.0)}
+        rear = {u: _loads_vector(t, -u, w, om) for u in (3.0, 6.0)}
+        scale = np.abs(fwd[6.0]).max()
+        np.testing.assert_allclose(P @ (rear[3.0] + fwd[3.0]), P @ (rear[6.0] + fwd[6.0]),
+                                   atol=1e-9 * scale)
+        np.testing.assert_allclose(even @ rear[6.0], even @ fwd[6.0], atol=1e-9 * scale)
+        assert np.abs(P @ (rear[6.0] - fwd[6.0])).max() > 1e-3 * scale   # it does turn
+    # forward flight beyond the band: the table's value, exactly
+    u, w = 8.0, -2.0
+    V, al = speed_aoa(u, w)
+    ref = t.coefficient_array(V / (om * t.radius), al, 1.0)
+    i = t.channel_index("front_Fx")
+    assert _loads_vector(t, u, w, om)[i] == pytest.approx(ref[i], rel=1e-12)
+    # continuous across axial flow (u = 0, w = 3 m/s), and across hover
+    for w in (3.0, 0.0):
+        a, b = _loads_vector(t, -1e-7, w, om), _loads_vector(t, 1e-7, w, om)
+        np.testing.assert_allclose(a, b, atol=1e-6 * np.abs(a).max())
+    fx = {u: float(t.loads(u, 0.0, om, om)["Fx"]) for u in (-5.0, 5.0)}
+    fx0 = float(t.loads(0.0, 0.0, om, om)["Fx"])
+    assert fx[5.0] < fx0 < fx[-5.0]
+
+
 def test_clamp_warns_and_equals_edge(cubic_table):
     t = cubic_table
     with pytest.warns(OutOfTableWarning, match="mu"):

@@ -6,7 +6,8 @@ A departure is any of (each with the first time it happens)::
     rate       max(|p|, |q|, |r|) > rate_max
     table      leaving the aero table's box: mu = V / (Omega_f R) above the last mu node, or
                k = Omega_a / Omega_f outside the k axis, or |alpha| beyond the alpha axis
-               (rearward flight, looked up mirrored: tables.interp.table_aoa) with mu above
+               (rearward flight: no table data, the mirrored lookup with its odd loads
+               turned, tables.interp) with mu above
                the hover blend
     motors     a fan speed command beyond the RPM limits for longer than saturation_max
     non-finite the state became NaN or infinite
@@ -162,7 +163,7 @@ def _table_events(events, model, sim) -> None:
         _first(events, "table", t, ((alpha < a_lo) | (alpha > a_hi)) & (mu > HOVER_BLEND_MU),
                lambda i: f"alpha {np.degrees(alpha[i]):.0f} deg outside the table's "
                          f"[{np.degrees(a_lo):g}, {np.degrees(a_hi):g}] deg (rearward flight, "
-                         "looked up mirrored)")
+                         "no table data: the mirrored lookup, odd loads turned)")
 
 
 def _velocity_n(x) -> np.ndarray:

@@ -156,12 +156,14 @@ def spline_coefficients(table) -> np.ndarray:
     return np.einsum("ia,jb,kc,abcn->ijkn", *inv, table.data)
 
 
-def hover_coefficients(table) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) (nk, nch): a(k) = sum_c A_c chi_c(k), b(k) likewise: the hover slopes of
-    :attr:`AeroTable.hover_slopes` in the k basis (their interpolant is the same B-spline)."""
+def hover_coefficients(table) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C) (nk, nch): a(k) = sum_c A_c chi_c(k), b(k) and the hover value c0(k)
+    likewise: the k-interpolant of the hover slopes and value that
+    :class:`~ductuav.tables.interp.AeroTable` uses (the same B-spline), in the k basis."""
     a, b, _ = table.hover_slopes
+    c0 = table.data[0, int(np.argmin(np.abs(table.alpha))), :, :]
     inv = np.linalg.inv(spline_basis(table.k, table.k))
-    return inv @ a, inv @ b
+    return inv @ a, inv @ b, inv @ c0
 
 
 def spline_error(table, n: int = 2000, seed: int = 0) -> float:
@@ -228,10 +230,10 @@ def _aerodynamics(model, opt: ExportOptions) -> ET.Element:
     fn = _Functions(aero)
     _state(fn, model)
     chi = _basis_functions(fn, tab.k, "k", "basis/k/")
-    spline = (spline_coefficients(tab), hover_coefficients(tab) if tab.mu[0] == 0.0 else None)
+    spline = (spline_coefficients(tab), hover_coefficients(tab))
     for unit, point, owners, tilts in _units(model):
         rr = np.asarray(point, float) - model.cg
-        _unit_inflow(fn, unit, rr, tilts, hover=spline[1] is not None)
+        _unit_inflow(fn, unit, rr, tilts)
         _unit_channels(fn, tab, unit, owners, chi, spline, opt)
         if unit != "body":
             _unit_loads(fn, unit, np.asarray(point, float), model, model.effectors)
@@ -261,11 +263,12 @@ def _state(fn, model) -> None:
     fn("sin-tilt", op("sin", prop("fcs/tilt-rad")))
 
 
-def _unit_inflow(fn, unit: str, rr: np.ndarray, tilts: bool, hover: bool) -> None:
+def _unit_inflow(fn, unit: str, rr: np.ndarray, tilts: bool) -> None:
     """Local air velocity v + w x (r - r_cg), hub axes v_h = C_bh^T v_air, then
     :func:`~ductuav.tables.interp.speed_aoa` (the lookup angle of
-    :func:`~ductuav.tables.interp.table_aoa`), mu and the hover term's inputs."""
-    from ..tables.interp import HOVER_BLEND_MU
+    :func:`~ductuav.tables.interp.table_aoa`), mu, the hover term's inputs and the rearward
+    turn's sign."""
+    from ..tables.interp import HOVER_BLEND_MU, REARWARD_BAND_DEG
     eps = 1e-3                               # speed_aoa's default regularisation [m/s]
     p_, q_, r_ = (prop(f"velocities/{c}-rad_sec") for c in "pqr")
     b = f"{unit}/"
@@ -290,46 +293,76 @@ def _unit_inflow(fn, unit: str, rr: np.ndarray, tilts: bool, hover: bool) -> Non
        "table lookup angle 2 atan2(w, |u| + s) (table_aoa: the mirrored direction in "
        "rearward flight)")
     fn(b + "mu", div(pp(b + "V-mps"), pp("vt-mps")), "mu = V / (Omega_f R)")
-    if not hover:
-        return
     mu = pp(b + "mu")
-    fn(b + "dmux", sub(div(uh, pp("vt-mps")), mul(mu, op("cos", pp(b + "alpha-rad")))),
+    fn(b + "mux", div(uh, pp("vt-mps")), "mu_x = u_h / (Omega_f R)")
+    fn(b + "muz", div(wh, pp("vt-mps")), "mu_z = w_h / (Omega_f R)")
+    fn(b + "absmux", op("abs", pp(b + "mux")))
+    fn(b + "dmux", sub(pp(b + "mux"), mul(mu, op("cos", pp(b + "alpha-rad")))),
        "mu_x - mu cos(alpha) (hover first-order term)")
-    fn(b + "dmuz", sub(div(wh, pp("vt-mps")), mul(mu, op("sin", pp(b + "alpha-rad")))),
+    fn(b + "dmuz", sub(pp(b + "muz"), mul(mu, op("sin", pp(b + "alpha-rad")))),
        "mu_z - mu sin(alpha)")
     x = div(mu, val(HOVER_BLEND_MU))
     fn(b + "beta", op("pow", op("max", val(0.0), sub(val(1.0), mul(x, x))), val(3.0)),
        "hover blend (1 - (mu / mu_b)^2)^3, 0 beyond mu_b")
+    band = math.sin(math.radians(REARWARD_BAND_DEG))
+    r = op("min", val(1.0), op("max", val(-1.0), div(pp(b + "mux"), add(
+        val(HOVER_BLEND_MU), mul(val(band), mu)))))
+    fn(b + "r", r, "mu_x / (mu_b + mu sin(band)), clamped to [-1, 1]")
+    rp = pp(b + "r")
+    fn(b + "sign", mul(val(1.0 / 8.0), rp, add(val(15.0), mul(val(-10.0), rp, rp),
+                                               mul(val(3.0), rp, rp, rp, rp))),
+       "smooth_sign(r) = r (15 - 10 r^2 + 3 r^4) / 8 (the rearward turn)")
+
+
+def _k_sum(coef: np.ndarray, chi) -> tuple:
+    return add(*(mul(val(coef[c]), pp(n)) for c, n in enumerate(chi)))
 
 
 def _unit_channels(fn, tab, unit: str, owners, chi, spline, opt: ExportOptions) -> None:
-    """The unit's table channels: sum D_abc phi_a(mu) psi_b(alpha) chi_c(k) (+ the hover
-    term beta (a(k) dmu_x + b(k) dmu_z)), then dimensional: coefficient x scale."""
-    D, hover = spline
+    """The unit's table channels: sum D_abc phi_a(mu) psi_b(alpha) chi_c(k) + the hover term
+    beta (a(k) dmu_x + b(k) dmu_z), the rearward turn of the odd loads P delta (the formulas
+    of :meth:`AeroTable._loads_function`), then dimensional: coefficient x scale."""
+    D, (HA, HB, HC) = spline
     b = f"{unit}/"
     phi = _basis_functions(fn, tab.mu, b + "mu", f"basis/{b}mu/")
     psi = _basis_functions(fn, tab.alpha, b + "alpha-rad", f"basis/{b}alpha/")
     T = {(ia, ib, ic): fn(f"basis/{b}T{ia}_{ib}_{ic}", mul(pp(na), pp(nb), pp(nc)))
          for ia, na in enumerate(phi) for ib, nb in enumerate(psi) for ic, nc in enumerate(chi)}
-    for j, ch in enumerate(tab.channels):
-        quantity = next((ch[len(o) + 1:] for o in owners if ch.startswith(o + "_")
-                         and ch[len(o) + 1:] in _QUANT), None)
-        if quantity is None or (quantity == "power" and not opt.power):
-            continue
+    sel = tuple(j for j, ch in enumerate(tab.channels)
+                if _quantity(ch, owners) not in (None, *(() if opt.power else ("power",))))
+    P = tab.odd_projection(sel)
+    for j in sel:
+        ch = tab.channels[j]
         expr = add(*(mul(val(D[i + (j,)]), prop(t)) for i, t in T.items()))
-        if hover is not None:
-            HA, HB = hover
-            expr = add(expr, mul(pp(b + "beta"), add(
-                mul(add(*(mul(val(HA[c, j]), pp(n)) for c, n in enumerate(chi))),
-                    pp(b + "dmux")),
-                mul(add(*(mul(val(HB[c, j]), pp(n)) for c, n in enumerate(chi))),
-                    pp(b + "dmuz")))))
-        fn(f"coef/{ch}", expr, f"table channel {ch}: the table's B-spline in the truncated-"
-           "power basis, + the hover first-order term")
+        a, bb = _k_sum(HA[:, j], chi), _k_sum(HB[:, j], chi)
+        expr = add(expr, mul(pp(b + "beta"), add(mul(a, pp(b + "dmux")),
+                                                 mul(bb, pp(b + "dmuz")))))
+        fn(f"coef-table/{ch}", expr, f"table channel {ch}: the table's B-spline in the "
+           "truncated-power basis, + the hover first-order term")
+        if not P[:, sel.index(j)].any():
+            continue
+        mx, amx = pp(b + "mux"), pp(b + "absmux")
+        g = sub(pp(f"coef-table/{ch}"), add(
+            mul(pp(b + "beta"), a, sub(mx, amx)), _k_sum(HC[:, j], chi), mul(a, amx),
+            mul(bb, pp(b + "muz"))))
+        fn(f"delta/{ch}", add(mul(sub(pp(b + "sign"), val(1.0)), g),
+                              mul(sub(val(1.0), pp(b + "beta")), a, sub(mx, amx))),
+           "(s - 1) G + (1 - beta) a (mu_x - |mu_x|): the rearward turn (tables.interp)")
+    for i, j in enumerate(sel):
+        ch = tab.channels[j]
+        turn = [mul(val(P[i, m]), pp(f"delta/{tab.channels[sel[m]]}"))
+                for m in np.flatnonzero(P[i])]
+        expr = add(pp(f"coef-table/{ch}"), *turn) if turn else pp(f"coef-table/{ch}")
+        fn(f"coef/{ch}", expr, f"table channel {ch}, with the rearward turn of its odd part")
         kind = _kind(ch)
         scale = {"force": "qF-N", "moment": "qM-Nm", "power": "qP-W"}[kind]
         unit_s = {"force": "N", "moment": "Nm", "power": "W"}[kind]
         fn(f"{ch}-{unit_s}", mul(pp(f"coef/{ch}"), pp(scale)))
+
+
+def _quantity(ch: str, owners) -> str | None:
+    return next((ch[len(o) + 1:] for o in owners if ch.startswith(o + "_")
+                 and ch[len(o) + 1:] in _QUANT), None)
 
 
 _QUANT = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "power")

@@ -258,8 +258,11 @@ def fly_scenario(scenario, out_dir, model=None, *, integrator: str = "ab3"):
 
 def compare(run: JSBSimRun, sim) -> dict[str, float]:
     """Max |JSBSim - ductuav| / max |ductuav response| of the body rates and attitude (the
-    response: the change from the initial value), same time samples."""
+    response: the change from the initial value), same time samples. ``attitude``: the angle
+    of the rotation between the two attitudes over the largest rotation from the initial one
+    (well defined everywhere; phi and psi alone are not near theta = +/-90 deg)."""
     import casadi as ca
+    from scipy.spatial.transform import Rotation
 
     from ..dynamics.rigid_body import euler_from_quat
     if run.t.size != sim.t.size or not np.allclose(run.t, sim.t):
@@ -275,4 +278,11 @@ def compare(run: JSBSimRun, sim) -> dict[str, float]:
         peak = float(np.max(np.abs(a - a[0])))
         out[k] = float(np.max(np.abs(b - a)) / peak) if peak > 1e-9 else float("nan")
         out[k + "_peak"] = peak
+    R_ours = Rotation.from_euler("ZYX", eul[:, ::-1])
+    R_jsb = Rotation.from_euler("ZYX", np.stack([run.states[k] for k in ("psi", "theta", "phi")],
+                                                axis=1))
+    peak = float(np.max((R_ours[0].inv() * R_ours).magnitude()))
+    out["attitude"] = (float(np.max((R_ours.inv() * R_jsb).magnitude())) / peak
+                       if peak > 1e-9 else float("nan"))
+    out["attitude_peak"] = peak
     return out

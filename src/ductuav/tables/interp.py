@@ -15,12 +15,26 @@ Rearward flight (u < 0) gives |alpha| > 90 deg, outside the table's alpha axis, 
 jumps from +180 to -180 deg as w changes sign. The lookup therefore uses the mirror of the
 flow direction in the body x-z plane that the table can express, alpha_tab = atan2(w, |u|)
 (:func:`table_aoa`): continuous everywhere, identical to alpha for u >= 0 (inside the table's
-box), alpha_tab = 0 in pure rearward flight. This is an approximation with no rearward data
-behind it: the loads in rearward flight are those of forward flight at the mirrored direction,
-so beyond the hover blend (mu > :data:`HOVER_BLEND_MU`) the in-plane force keeps its
-forward-flight sign (a rearward-moving vehicle feels the forward-flight drag direction). Near
-hover the first-order term below, with the signed mu_x, keeps the Cartesian slopes exact on
-both sides.
+box), alpha_tab = 0 in pure rearward flight. The mirrored flow meets each unit from behind,
+so its loads are those of forward flight turned 180 deg about the unit's vertical axis (its
+hub axis for a fan and its duct, the reference point's for the body): the odd part P c of
+every owner (:meth:`AeroTable.odd_projection`: F_x, F_y and the hub moments M_x, M_y) turns
+sign, the rest (F_z, M_z, torque, power) does not. An axisymmetric unit would obey this
+exactly; the tandem's interference does not turn with it (in rearward flight the front unit
+trails, yet keeps its own leading-unit loads): an approximation with no rearward data behind
+it. Written about each odd channel's axial-flow line H = c0(k) + b(k) mu_z (c0 the hover
+value, b the hover slope below), with G = c_m - H - a(k) |mu_x| the remainder of the value
+c_m at the mirrored flow::
+
+    c_odd = H + a mu_x + s G,   s = smooth_sign(mu_x / (mu_b + mu sin 10 deg))
+
+(:func:`smooth_sign`, C2, exactly +/-1 beyond the band; :data:`REARWARD_BAND_DEG`). For
+u > 0 beyond the 10 deg band about axial flow s = 1 and c_odd = c_m, the table's value: the
+grid is untouched there. For u < 0 beyond it c_odd(-u, w) = 2 H - c_odd(u, w): the drag and
+the pitching moment reverse with the flow. Inside the band the remainder G fades to zero at
+u = 0, so in exactly axial flow the odd loads are the hover line H (the table's own value at
+alpha = +/-90 deg, set by the interference, is not used there). The hover value and the
+hover slopes are kept: at rest d c / d(mu_x, mu_z) = (a, b) on both sides.
 
 Hover. In polar axes (mu, alpha) a smooth load c(u, w) reads c_0 + mu s(alpha) + O(mu^2) with
 the directional slope s(alpha) = a cos(alpha) + b sin(alpha); the regularised polar map
@@ -52,6 +66,8 @@ _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
 _QUANTITIES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "torque", "power")
 #: advance ratio below which the hover first-order term is blended in (module docstring)
 HOVER_BLEND_MU = 0.005
+#: half-width [deg] of the band about axial flow (u = 0) across which the odd loads turn over
+REARWARD_BAND_DEG = 10.0
 
 
 class OutOfTableWarning(UserWarning):
@@ -92,6 +108,12 @@ def table_aoa(u, w, eps: float = 1e-3):
 
 def _fabs(u, w):
     return ca.fabs(u) if _is_casadi(u, w) else np.abs(u)
+
+
+def smooth_sign(r):
+    """C2 sign: r (15 - 10 r^2 + 3 r^4) / 8 on [-1, 1] (r clamped), exactly +/-1 beyond."""
+    r = ca.fmin(ca.fmax(r, -1.0), 1.0) if _is_casadi(r) else np.clip(r, -1.0, 1.0)
+    return r * (15.0 - 10.0 * r * r + 3.0 * r ** 4) / 8.0
 
 
 def _degree(n: int) -> int:
@@ -185,9 +207,10 @@ class AeroTable:
     def _loads_function(self, owners: tuple[str, ...] | None
                         ) -> tuple[tuple[int, ...], ca.Function]:
         """(channel indices, casadi Function (mu, alpha, k, mu_x, mu_z) -> c) of the owners'
-        channels (all for None): the clamped table lookup plus the hover first-order term (module
-        docstring). A subset has its own interpolant: the same fit per channel (the B-spline
-        fit is channel-wise), fewer channels to evaluate (the flight model's per-unit lookups).
+        channels (all for None): the clamped table lookup plus the hover first-order term and
+        the rearward turn of the odd loads (module docstring). A subset has its own
+        interpolant: the same fit per channel (the B-spline fit is channel-wise), fewer
+        channels to evaluate (the flight model's per-unit lookups).
         """
         if owners not in self._loads_functions:
             if owners is None:
@@ -201,16 +224,52 @@ class AeroTable:
                                    f"{', '.join(self.fan_names + self.part_names)}")
                 table = self._clamped(self._make_interpolant(sel), "aero_" + "_".join(owners))
             mu, al, k, mx, mz = (ca.MX.sym(n) for n in ("mu", "alpha", "k", "mu_x", "mu_z"))
-            c = table(mu, al, k)
-            if self.mu[0] == 0.0:
-                ab = self._hover_slope_function(sel)(k)
-                n = len(sel)
-                beta = ca.fmax(0.0, 1.0 - (mu / HOVER_BLEND_MU) ** 2) ** 3
-                c = c + beta * (ab[:n] * (mx - mu * ca.cos(al)) + ab[n:] * (mz - mu * ca.sin(al)))
+            n = len(sel)
+            hv = self._hover_slope_function(sel)(k)
+            a, b, c0 = hv[:n], hv[n:2 * n], hv[2 * n:]
+            beta = ca.fmax(0.0, 1.0 - (mu / HOVER_BLEND_MU) ** 2) ** 3
+            c = table(mu, al, k) + beta * (a * (mx - mu * ca.cos(al)) + b * (mz - mu * ca.sin(al)))
+            # rearward flight: the odd loads turned 180 deg about each owner's axis (docstring)
+            amx = ca.fabs(mx)
+            g = c - beta * a * (mx - amx) - c0 - a * amx - b * mz
+            sign = smooth_sign(mx / (HOVER_BLEND_MU + mu * np.sin(np.radians(REARWARD_BAND_DEG))))
+            delta = (sign - 1.0) * g + (1.0 - beta) * a * (mx - amx)
+            c = c + ca.mtimes(ca.DM(self.odd_projection(sel)), delta)
             self._loads_functions[owners] = (sel, ca.Function(
                 "aero_loads_coefficients", [mu, al, k, mx, mz], [c],
                 ["mu", "alpha", "k", "mu_x", "mu_z"], ["c"]))
         return self._loads_functions[owners]
+
+    def owner_axis(self, owner: str) -> np.ndarray:
+        """The point [m, body axes] about which ``owner``'s moment channels are taken, less
+        the point of its own vertical axis: a fan's moments are about its hub (0); a duct's
+        (``{fan}_duct``) about the reference point, its axis through its fan's hub (the hub
+        position); other parts about the reference point and its axis (0)."""
+        fan = owner[:-len("_duct")] if owner.endswith("_duct") else None
+        if fan in self.fan_names:
+            return np.asarray(self.fan_position_b[self.fan_names.index(fan)], float)
+        return np.zeros(3)
+
+    def odd_projection(self, sel: tuple[int, ...]) -> np.ndarray:
+        """P (n, n) on the channels ``sel``: P c is the part of each owner's loads c that turns
+        sign under a 180 deg turn about the owner's vertical axis (F_x, F_y and the hub moments
+        M_x, M_y), written back in the table's channels: with rho = r / R (r:
+        :meth:`owner_axis`), F_odd = (F_x, F_y, 0) and M_odd = (M_x - rho_y F_z,
+        M_y + rho_x F_z, rho_x F_y - rho_y F_x). Torque and power are even."""
+        names = [self.channels[i] for i in sel]
+        col = {c: j for j, c in enumerate(names)}
+        P = np.zeros((len(sel), len(sel)))
+        for j, ch in enumerate(names):
+            owner, _, q = ch.rpartition("_")
+            if q not in ("Fx", "Fy", "Mx", "My", "Mz"):
+                continue
+            rho = self.owner_axis(owner) / self.radius
+            terms = {"Fx": {q: 1.0}, "Fy": {q: 1.0}, "Mx": {q: 1.0, "Fz": -rho[1]},
+                     "My": {q: 1.0, "Fz": rho[0]}, "Mz": {"Fy": rho[0], "Fx": -rho[1]}}[q]
+            for src, v in terms.items():
+                if v != 0.0:
+                    P[j, col[f"{owner}_{src}"]] = v
+        return P
 
     @cached_property
     def hover_slopes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -236,11 +295,14 @@ class AeroTable:
         return a, b, rms
 
     def _hover_slope_function(self, sel: tuple[int, ...]) -> ca.Function:
-        """casadi Function k -> [a(k); b(k)] (2 len(sel),), k clamped to the box."""
+        """casadi Function k -> [a(k); b(k); c0(k)] (3 len(sel),), k clamped to the box: the
+        hover slopes and the hover value c_tab(0, 0, k) (zeros and the mu_0 row without a
+        mu = 0 row)."""
         a, b, _ = self.hover_slopes
         k = ca.MX.sym("k")
         kc = ca.fmin(ca.fmax(k, self.k[0]), self.k[-1])
-        vals = np.concatenate([a[:, list(sel)], b[:, list(sel)]], axis=1)   # (nk, 2 nsel)
+        c0 = self.data[0, int(np.argmin(np.abs(self.alpha))), :, :]
+        vals = np.concatenate([a[:, list(sel)], b[:, list(sel)], c0[:, list(sel)]], axis=1)
         ip = ca.interpolant("hover", "bspline", [self.k], vals.ravel(order="C"),
                             {"degree": [_degree(self.k.size)]})
         return ca.Function("hover_slopes", [k], [ip(kc)], ["k"], ["ab"])
@@ -313,7 +375,8 @@ class AeroTable:
         omega_aft [rad/s] (> 0); rho [kg/m^3] (default: the table's). With
         (V, alpha) = :func:`speed_aoa` (u, w), mu = V / (Omega_f R), k = Omega_a / Omega_f and
         c the coefficients interpolated at the lookup angle :func:`table_aoa` (= alpha for
-        u >= 0, the mirrored direction in rearward flight)::
+        u >= 0, the mirrored direction in rearward flight, whose odd loads turn over: module
+        docstring)::
 
             F = c_F rho A (Omega_f R)^2,  M = c_M rho A R (Omega_f R)^2,
             P = c_P rho A (Omega_f R)^3,  A = pi R^2.
