@@ -138,7 +138,10 @@ def test_accepted_mismatch_reaches_the_provenance(stamped, tmp_path, monkeypatch
     scen = Path(__file__).parents[1] / "scenarios"
     for argv in (["trim", "--speed", "1"],
                  ["simulate", str(scen / "step_pitch.toml"), "--out", str(tmp_path / "o")],
-                 ["optimize", str(scen / "transition.toml"), "--out", str(tmp_path / "p")]):
+                 ["optimize", str(scen / "transition.toml"), "--out", str(tmp_path / "p")],
+                 ["export", "jsbsim", "--out", str(tmp_path / "j")],
+                 ["jsbsim", "trim", "--speed", "1"],
+                 ["jsbsim", "run", str(scen / "step_pitch.toml"), "--out", str(tmp_path / "r")]):
         seen.clear()
         assert main(argv + ["--table", str(stamped), "--accept-table-mismatch"]) == 2
         assert seen.get("accept_table_mismatch") is True, argv

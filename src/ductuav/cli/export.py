@@ -13,7 +13,7 @@ import tempfile
 from dataclasses import replace
 
 from ..io import dumps_json
-from .args import add_operating_point_options, finite_float, int_in
+from .args import add_operating_point_options, add_table_mismatch_option, finite_float, int_in
 
 #: mesh presets of ``solve --backend openfoam --grid``: (base cell [m], box levels, body,
 #: duct, rotor level, STL lattice [m]); "coarse" is the export's default
@@ -140,8 +140,9 @@ def cmd_export_jsbsim(args) -> int:
     from ..io import check_export_dir
     opt = ExportOptions(name=args.name)
     check_export_dir(args.out, args.force)                     # before the work
-    rec = write_aircraft(load_flight_model(args.table, args.vehicle), args.out,
-                         opt, force=args.force)
+    model = load_flight_model(args.table, args.vehicle,
+                              accept_table_mismatch=args.accept_table_mismatch)
+    rec = write_aircraft(model, args.out, opt, force=args.force)
     out = {"aircraft": f"{args.out}/aircraft/{rec['name']}/{rec['name']}.xml",
            "spline_error_rel": rec["spline_error_rel"]}
     print(dumps_json(out) if args.json else f"wrote {out['aircraft']} (+ README.md beside it)")
@@ -167,7 +168,8 @@ def cmd_jsbsim_run(args) -> int:
     from ..io import check_out_dir, result_folder, write_csv
     out = check_out_dir(args.out).absolute()                   # before the work
     sc = load_scenario(args.scenario)
-    model = load_flight_model(args.table or sc.table, args.vehicle)
+    model = load_flight_model(args.table or sc.table, args.vehicle,
+                              accept_table_mismatch=args.accept_table_mismatch)
     with contextlib.ExitStack() as stack:
         run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
     summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1), "dt_s": sc.dt,
@@ -197,7 +199,8 @@ def cmd_jsbsim_trim(args) -> int:
 
     from ..dynamics.vehicle_model import load_flight_model
     from ..export.jsbsim_fly import check_trim
-    model = load_flight_model(args.table, args.vehicle)
+    model = load_flight_model(args.table, args.vehicle,
+                              accept_table_mismatch=args.accept_table_mismatch)
     with contextlib.ExitStack() as stack:
         c = check_trim(model, _aircraft_dir(args, model, stack), args.speed,
                        climb=math.radians(args.climb_deg))
@@ -212,6 +215,7 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
     sp = export_sub.add_parser("jsbsim", help="the flight model as a JSBSim aircraft")
     sp.add_argument("--table", help="aero table (default: the shipped one)")
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+    add_table_mismatch_option(sp)
     sp.add_argument("--name", default="d1a", help="aircraft name (default %(default)s)")
     sp.add_argument("--out", required=True, help="output folder (created; see --force)")
     sp.add_argument("--force", action="store_true", help="replace a non-empty --out")
@@ -238,5 +242,6 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
         p.add_argument("--aircraft", help="exported folder (default: export to a temporary one)")
         p.add_argument("--table", help="aero table (default: the shipped one)")
         p.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
+        add_table_mismatch_option(p)
         p.add_argument("--json", action="store_true", help="print JSON")
         p.set_defaults(func=cmd_jsbsim_run if name == "run" else cmd_jsbsim_trim)
