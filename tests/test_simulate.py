@@ -297,6 +297,42 @@ def test_designed_sas_is_stable_and_damps_a_pitch_rate_kick(model):
     assert np.max(np.abs(open_loop.x[:, 11])) > 5 * np.radians(2.0)
 
 
+def test_steady_wind_is_a_moving_air_mass(model, tmp_path):
+    """A steady wind (NED) is a frame change: a trim in the air mass, flown with a pitch-rate
+    kick under the designed SAS, is the still-air flight carried along with the wind (same
+    attitude, rates and airspeed; position and ground velocity offset by the wind), to
+    round-off. A SAS fed the velocity over the ground (the wind not subtracted) would not
+    hold this. The scenario file's [wind] does the same; bad values are named errors."""
+    from ductuav.dynamics import run_scenario
+    from ductuav.dynamics.sas import design_sas
+    from ductuav.dynamics.scenario import steady_wind_body
+    from ductuav.dynamics.trim import trim_point
+    tr = trim_point(model, 4.5)
+    law = design_sas(model, [3.0, 6.0]).law(tr)
+    x0 = tr.state.copy()
+    x0[11] += np.radians(2.0)
+    wind = np.array([-3.0, 2.0, 0.5])
+    still = simulate(model, x0, tr.control, 3.0, 0.01, sas=law)
+    xw = x0.copy()
+    xw[7:10] += steady_wind_body(x0, wind)
+    windy = simulate(model, xw, tr.control, 3.0, 0.01, sas=law, wind_n=wind)
+    np.testing.assert_allclose(windy.x[:, 3:7], still.x[:, 3:7], atol=1e-9)
+    np.testing.assert_allclose(windy.x[:, 10:], still.x[:, 10:], rtol=1e-9, atol=1e-7)
+    np.testing.assert_allclose(windy.x[:, 0:3], still.x[:, 0:3] + np.outer(windy.t, wind),
+                               atol=1e-7)
+    np.testing.assert_allclose(windy.outputs["airspeed"], still.outputs["airspeed"],
+                               atol=1e-9)
+    assert np.ptp(still.x[:, 11]) > np.radians(1.0)          # it did respond to the kick
+    base = "[scenario]\nname='w'\nduration_s=0.5\ndt_s=0.01\n[initial]\nspeed_m_s=3.0\n"
+    calm = run_scenario(_write(tmp_path, base), model).sim
+    gusty = run_scenario(_write(tmp_path, base + "[wind]\nnorth_m_s=-2.0\n"), model).sim
+    np.testing.assert_allclose(gusty.x[-1, 0] - calm.x[-1, 0], -2.0 * 0.5, atol=1e-6)
+    np.testing.assert_allclose(gusty.outputs["airspeed"], calm.outputs["airspeed"], atol=1e-9)
+    for bad in ("north_m_s=45.0", "up_m_s=1.0"):
+        with pytest.raises(ConfigError, match="wind"):
+            load_scenario(_write(tmp_path, base + f"[wind]\n{bad}\n"))
+
+
 def test_outcome_reports_ground_contact_and_departure(model, tmp_path):
     """A vehicle falling with the fans at idle hits a ground plane 2 m below: the run ends
     there, with the free-fall impact speed; an open-loop pitch step departs in attitude."""

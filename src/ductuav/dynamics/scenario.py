@@ -38,6 +38,11 @@ dotted key)::
     airspeed_m_s = 5.0                     # optional: default the initial speed
     seed = 1
 
+    [wind]                                 # optional steady wind: the air's velocity over
+    north_m_s = 0.0  east_m_s = 0.0  down_m_s = 0.0   # the ground, NED [m/s], |each| <= 30;
+                                           # a trim starts in trim relative to the air, the
+                                           # SAS holds it there (explicit states: over ground)
+
     [sas]                                  # optional stability augmentation, either
     design = "lqr"                         #   designed: LQR gains scheduled over speed,
     design_speeds_m_s = [0.0, 20.0, 1.0]   #   from the table at run time (dynamics.sas),
@@ -115,6 +120,7 @@ class Scenario:
     kind: str = "simulation"
     sweep: dict | None = None
     limits: FlightLimits = field(default_factory=FlightLimits)
+    wind_n: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,6 +236,12 @@ def load_scenario(path) -> Scenario:
                 if ts.has("airspeed_m_s") else -1.0,
                 "seed": ts.int("seed", 0, 2**31 - 1, default=0)}
         ts.done()
+    wind_n = (0.0, 0.0, 0.0)
+    ws = root.section("wind", optional=True)
+    if ws is not None:
+        wind_n = tuple(ws.float(f"{c}_m_s", -30.0, 30.0, default=0.0)
+                       for c in ("north", "east", "down"))
+        ws.done()
     sas = None
     ss = root.section("sas", optional=True)
     if ss is not None and ss.has("design"):
@@ -246,7 +258,7 @@ def load_scenario(path) -> Scenario:
     limits = _read_limits(root.section("limits", optional=True))
     root.done()
     return Scenario(name, desc, duration, dt, initial, tuple(signals), turb, sas, table,
-                    str(path), data, limits=limits)
+                    str(path), data, limits=limits, wind_n=wind_n)
 
 
 def _read_limits(ls: Section | None) -> FlightLimits:
@@ -355,6 +367,15 @@ def initial_state(model, ini: InitialCondition):
     return x, u, None
 
 
+def steady_wind_body(x, wind_n) -> np.ndarray:
+    """The steady wind (3,) [m/s, NED] in the body axes of the state x."""
+    import casadi as ca
+
+    from .rigid_body import dcm_from_quat
+    C = np.asarray(ca.DM(dcm_from_quat(ca.DM(x[3:7]))))
+    return C.T @ np.asarray(wind_n, float)
+
+
 def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit: bool = False
                  ) -> ScenarioResult:
     """Trim (or set) the initial state, build the inputs and turbulence, simulate."""
@@ -370,6 +391,8 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
                          optimise=sw["optimise"])
         return ScenarioResult(scenario, None, None, model, res)
     x0, u0, tr = initial_state(model, scenario.initial)
+    if tr is not None:                       # in trim relative to the air mass
+        x0[7:10] += steady_wind_body(x0, scenario.wind_n)
     n = round(scenario.duration / scenario.dt)
     wind = None
     if scenario.turbulence is not None:
@@ -397,7 +420,8 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
         sas = replace(sas, theta_ref=tr.theta, phi_ref=tr.phi)
     try:
         sim = simulate(model, x0, u0, scenario.duration, scenario.dt,
-                       signals=scenario.signals, wind_b=wind, jit=jit, sas=sas, ref=ref)
+                       signals=scenario.signals, wind_b=wind, jit=jit, sas=sas, ref=ref,
+                       wind_n=scenario.wind_n)
     except ConvergenceError as exc:          # non-finite state: an outcome, reported
         if exc.result is None:
             raise

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
 from ..record import FlightRecord
-from .rigid_body import N_STATE, QUAT
+from .rigid_body import N_STATE, QUAT, dcm_from_quat
 from .vehicle_model import N_CONTROL, FlightModel
 
 #: channel -> (control index, sign) pairs
@@ -189,6 +189,8 @@ class RateSAS:
 
 #: number of SAS reference inputs (theta, q, phi, v_fwd, v_down)
 N_REF = 5
+#: the step's wind input: turbulence (body axes, 3) and the steady wind (NED, 3) [m/s]
+N_WIND = 6
 
 
 class Simulator:
@@ -207,10 +209,13 @@ class Simulator:
         x = ca.SX.sym("x", N_STATE)
         self.n_ref = getattr(sas, "n_ref", N_REF) if sas is not None else 0
         u = ca.SX.sym("u", N_CONTROL + self.n_ref)
-        w = ca.SX.sym("w", 3)
-        u_tot = sas.law(x, u[:N_CONTROL], u[N_CONTROL:]) if sas is not None else u
-        self.control_law = ca.Function("control_law", [x, u], [u_tot])
-        f = ca.Function("f_closed", [x, u, w], [model.f(x, u_tot, w)])
+        w = ca.SX.sym("w", N_WIND)
+        steady_b = ca.mtimes(dcm_from_quat(x[QUAT]).T, w[3:6])
+        x_air = ca.vertcat(x[:7], x[7:10] - steady_b, x[10:])
+        u_tot = sas.law(x_air, u[:N_CONTROL], u[N_CONTROL:]) if sas is not None else u
+        self.control_law = ca.Function("control_law", [x, u, w], [u_tot])
+        self.body_wind = ca.Function("body_wind", [x, w], [w[0:3] + steady_b])
+        f = ca.Function("f_closed", [x, u, w], [model.f(x, u_tot, w[0:3] + steady_b)])
         self.step = rk4_step_function(f, self.dt)
         self._compiled = self._compiled_outputs = None
         if jit:
@@ -242,27 +247,44 @@ class Simulator:
              else np.asarray(ref, float).reshape(U.shape[0], self.n_ref))
         return np.hstack([U, R])
 
-    def total_controls(self, X, U, ref=None) -> np.ndarray:
+    def total_controls(self, X, U, ref=None, wind_n=None) -> np.ndarray:
         """Controls (n, 5) applied at the states X (n, 15): U plus the SAS's share (U itself
-        without a SAS); ``ref`` as for :meth:`rollout`."""
+        without a SAS); ``ref`` and ``wind_n`` as for :meth:`rollout`."""
         if self.sas is None:
             return np.atleast_2d(np.asarray(U, float))
         Ue = self.extend(U, ref)
-        return np.asarray(self.control_law.map(Ue.shape[0])(np.nan_to_num(X).T, Ue.T)).T
+        n = Ue.shape[0]
+        W = self.wind_inputs(np.zeros((n, 3)), wind_n)
+        return np.asarray(self.control_law.map(n)(np.nan_to_num(X).T, Ue.T, W.T)).T
 
-    def outputs(self, X, U, W) -> dict[str, np.ndarray]:
-        """:meth:`FlightModel.outputs` at the rows of X (n, 15), U (n, 5), W (n, 3) (compiled
-        with ``jit``)."""
+    def outputs(self, X, U, W, wind_n=None) -> dict[str, np.ndarray]:
+        """:meth:`FlightModel.outputs` at the rows of X (n, 15), U (n, 5), turbulence W (n, 3)
+        [body axes] plus the steady wind ``wind_n`` [NED] (compiled with ``jit``)."""
+        W = np.asarray(W, float)
+        if wind_n is not None and np.any(wind_n):
+            W6 = self.wind_inputs(W, wind_n)
+            W = np.asarray(self.body_wind.map(W.shape[0])(np.nan_to_num(X).T, W6.T)).T
         if self._compiled_outputs is None:
             return self.model.outputs(X.T, U.T, W.T)
         Y = self._compiled_outputs(X, U, W)
         return {n: Y[:, i] for i, n in enumerate(self.model.OUTPUT_NAMES)}
 
-    def rollout(self, x0, U, W=None, ref=None) -> np.ndarray:
-        """X (n+1, 15) from x0 under U (n, 5), wind W (n, 3) and SAS references ref (n, 5)."""
+    @staticmethod
+    def wind_inputs(W, wind_n=None) -> np.ndarray:
+        """The step's wind input (n, :data:`N_WIND`): turbulence W (n, 3) [m/s, body axes]
+        beside the steady wind ``wind_n`` (3,) [m/s, NED; None: still air]."""
+        W = np.asarray(W, float)
+        steady = np.zeros(3) if wind_n is None else np.asarray(wind_n, float).reshape(3)
+        return np.hstack([W, np.tile(steady, (W.shape[0], 1))])
+
+    def rollout(self, x0, U, W=None, ref=None, wind_n=None) -> np.ndarray:
+        """X (n+1, 15) from x0 under U (n, 5), turbulence W (n, 3) [body axes], SAS references
+        ref (n, 5) and the steady wind ``wind_n`` (3,) [m/s, NED: the air's velocity over the
+        ground]. The SAS sees the velocity relative to the steady wind (it holds the trim in
+        the air mass); the turbulence is what it rejects."""
         U = self.extend(U, ref)
         n = U.shape[0]
-        W = np.zeros((n, 3)) if W is None else np.asarray(W, float)
+        W = self.wind_inputs(np.zeros((n, 3)) if W is None else W, wind_n)
         if self._compiled is not None:
             X = self._compiled(x0, U, W)
         else:
@@ -286,6 +308,7 @@ class SimResult:
     quat_norm_error: float
     finite: bool
     jit: bool
+    wind_n: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def record(self, source: str = "simulation") -> FlightRecord:
         """The flight as an SI :class:`~ductuav.record.FlightRecord` (fans front, aft): the
@@ -312,13 +335,15 @@ class SimResult:
 
 def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, signals=(),
              wind_b=None, simulator: Simulator | None = None, jit: bool = False,
-             sas: RateSAS | None = None, ref=None) -> SimResult:
+             sas: RateSAS | None = None, ref=None, wind_n=None) -> SimResult:
     """Simulate from x0 with controls u_trim + signals for ``duration`` [s] at step dt [s].
 
     ref: the SAS references at the N+1 times (N+1, n_ref), or None (the SAS's own).
 
     The recorded controls ``u`` include the SAS contribution (if any).
-    wind_b: None, (N, 3) per step or a callable t -> (len(t), 3) [m/s, body axes].
+    wind_b: None, (N, 3) per step or a callable t -> (len(t), 3) [m/s, body axes]: the
+    turbulence. wind_n: the steady wind (3,) [m/s, NED, the air's velocity over the ground;
+    None: still air]; x0's velocity is over the ground (add the wind for a trim in the air).
     Raises ConvergenceError (result: the SimResult) if the state becomes non-finite.
     """
     n = int(round(duration / dt))
@@ -343,13 +368,14 @@ def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, sign
         ref = np.asarray(ref, float)
         if ref.shape[0] != n + 1:
             raise ConfigError(f"ref must have {n + 1} rows, got {ref.shape[0]}")
+    wind_n = np.zeros(3) if wind_n is None else np.asarray(wind_n, float).reshape(3)
     X = sim.rollout(np.asarray(x0, float), U[:-1], W[:-1],
-                    ref=None if ref is None else ref[:-1])
+                    ref=None if ref is None else ref[:-1], wind_n=wind_n)
     finite = bool(np.all(np.isfinite(X)))
-    U = sim.total_controls(X, U, ref)
-    outs = sim.outputs(np.nan_to_num(X), U, W)
+    U = sim.total_controls(X, U, ref, wind_n)
+    outs = sim.outputs(np.nan_to_num(X), U, W, wind_n)
     qerr = float(np.nanmax(np.abs(np.linalg.norm(X[:, QUAT], axis=1) - 1.0)))
-    res = SimResult(t, X, U, W, outs, float(dt), qerr, finite, sim.jit)
+    res = SimResult(t, X, U, W, outs, float(dt), qerr, finite, sim.jit, wind_n)
     if not finite:
         k = int(np.argmax(~np.all(np.isfinite(X), axis=1)))
         raise ConvergenceError(f"simulation diverged: non-finite state at t = {t[k]:.4f} s",

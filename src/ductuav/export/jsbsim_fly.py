@@ -232,17 +232,19 @@ def fly(out_dir, x0, U, dt: float, *, integrator: str = "ab3",
 
 def fly_scenario(scenario, out_dir, model=None, *, integrator: str = "ab3"):
     """Trim as the scenario says, fly its inputs in JSBSim. Returns (JSBSimRun, trim).
-    Turbulence and the SAS are not flown (ConfigError if the scenario has them)."""
+    Turbulence, the steady wind and the SAS are not flown (ConfigError if the scenario has
+    them)."""
     from ..dynamics.scenario import initial_state, load_scenario
     from ..dynamics.simulate import control_history
     if not hasattr(scenario, "signals"):
         scenario = load_scenario(scenario)
     if scenario.kind != "simulation":
         raise ConfigError(f"{scenario.source}: jsbsim run needs a simulation scenario")
-    for what in ("turbulence", "sas"):
-        if getattr(scenario, what) is not None:
-            raise ConfigError(f"{scenario.source}: [{what}] is not exported to JSBSim; "
-                              "remove it to fly the scenario there")
+    present = {"turbulence": scenario.turbulence is not None, "sas": scenario.sas is not None,
+               "wind": any(scenario.wind_n)}
+    for what in (w for w, there in present.items() if there):
+        raise ConfigError(f"{scenario.source}: [{what}] is not exported to JSBSim; "
+                          "remove it to fly the scenario there")
     if model is None:
         from ..dynamics.vehicle_model import load_flight_model
         model = load_flight_model(scenario.table)
