@@ -384,3 +384,65 @@ def test_designed_sas_tracks_a_speed_schedule(model, tmp_path):
     assert res.sim.outputs["theta"][-1] == pytest.approx(target.theta, abs=np.radians(0.5))
     with pytest.raises(ConfigError, match="track_speeds_m_s"):
         load_scenario(_write(tmp_path, GOOD + sas.replace("[0.0, 0.0, 3.0]", "[0.0, 0.0, 9.0]")))
+
+
+MC = """
+[scenario]
+name = "mc"
+duration_s = 0.5
+dt_s = 0.01
+[initial]
+speed_m_s = 3.0
+[turbulence]
+intensity = "light"
+seed = 3
+[monte_carlo]
+u_m_s = 0.5
+q_dps = 2.0
+pitch_deg = 1.0
+"""
+
+
+def test_monte_carlo_draws_are_reproducible_per_run(table_path, tmp_path):
+    """Run k draws from (seed, k) alone: the same row whether run alone, in a batch or in
+    another order; a different seed draws differently; perturbations stay in their ranges."""
+    from ductuav.dynamics import monte_carlo as mc
+    sc = load_scenario(_write(tmp_path, MC))
+    draws = [mc.draw(sc, k, 11) for k in range(200)]
+    d_u = np.array([d[0]["u"] for d in draws])
+    assert np.all(np.abs(d_u) <= 0.5) and np.ptp(d_u) > 0.8          # uniform on +/-0.5
+    assert np.all(np.abs([d[0]["pitch"] for d in draws]) <= np.radians(1.0))
+    assert len({d[1] for d in draws}) == 200                         # a gust seed per run
+    assert mc.draw(sc, 5, 11) == draws[5] and mc.draw(sc, 5, 12) != draws[5]
+    setup = mc.FlightSetup(str(table_path), None)
+    batch = mc.run_monte_carlo(sc, setup, 3, 11, None, jit=False)
+    alone = mc.run_one(sc, setup, 2, 11, jit=False)
+    np.testing.assert_equal(batch[2], alone)                         # NaN == NaN here
+    assert batch[0]["d_u"] != batch[1]["d_u"]
+    s = mc.summary(batch)
+    r = s["metrics"]["roll_max_deg"]
+    assert s["runs"] == 3 and r["min"] <= r["p5"] <= r["p50"] <= r["p95"] <= r["max"]
+    kinds = s["departures_by_kind"]
+    assert s["departed"] <= sum(kinds.values()) <= len(kinds) * s["departed"]
+    with pytest.raises(ConfigError, match="between 1 and"):
+        mc.check_size(sc, 0)
+
+
+def test_cli_monte_carlo_writes_rows_and_percentiles(table_path, tmp_path, capsys):
+    """``simulate --monte-carlo 3``: a row per run, percentiles in run.json, the PNG, the
+    exit code says whether any run departed; bad input is a named error."""
+    from ductuav.cli import main
+    p = _write(tmp_path, MC)
+    out = tmp_path / "mc"
+    rc = main(["simulate", str(p), "--out", str(out), "--table", str(table_path),
+               "--monte-carlo", "3", "--seed", "4", "--no-jit"])
+    rows = (out / "monte_carlo.csv").read_text().splitlines()
+    assert len(rows) == 4 and rows[0].startswith("run,d_pitch,d_q,d_u,gust_seed,departed")
+    run = json.loads((out / "run.json").read_text())["monte_carlo"]
+    assert run["runs"] == 3 and run["seed"] == 4 and "p95" in run["metrics"]["rate_max_dps"]
+    assert rc == (1 if run["departed"] else 0)
+    assert (out / "monte_carlo.png").stat().st_size > 1000
+    assert "runs departed" in capsys.readouterr().err or not run["departed"]
+    with pytest.raises(SystemExit) as ei:                    # argparse: usage + exit 2
+        main(["simulate", str(p), "--out", str(tmp_path / "x"), "--monte-carlo", "0"])
+    assert ei.value.code == 2 and "--monte-carlo: 0 is outside" in capsys.readouterr().err

@@ -20,6 +20,7 @@ from ..io import check_out_dir, check_out_file, dumps_json, result_folder
 from .args import (
     EXIT_FAILED,
     add_flight_model_options,
+    air_density,
     finite_float,
     flight_model,
     float_range,
@@ -240,7 +241,67 @@ def add_sas_parser(subparsers) -> argparse.ArgumentParser:
 def cmd_simulate(args) -> int:
     """Check the outputs (before any heavy import), then run the scenario and write."""
     check_out_dir(args.out)
+    if args.monte_carlo is not None:
+        return _monte_carlo(args)
     return _simulate(args, rerun_path(args))
+
+
+def _monte_carlo(args) -> int:
+    """``simulate --monte-carlo N``: N runs (dynamics.monte_carlo), a row each in
+    monte_carlo.csv, the percentiles in run.json and monte_carlo.png; exit 1 if any departed."""
+    import contextlib
+
+    from ..dynamics import monte_carlo as mc
+    from ..dynamics.scenario import load_scenario
+    from ..io import provenance, write_csv
+    sc = load_scenario(args.scenario)
+    mc.check_size(sc, args.monte_carlo)
+    setup = mc.FlightSetup(args.table or sc.table, args.vehicle, args.accept_table_mismatch,
+                           air_density(args))
+    model = mc._model(setup)                  # bad table / vehicle: named before any run
+
+    def progress(done, n):
+        print(f"\rmonte carlo: {done}/{n} runs", end="" if done < n else "\n", flush=True)
+
+    with contextlib.ExitStack() as stack:
+        ex = _executor(args, stack)
+        rows = mc.run_monte_carlo(sc, setup, args.monte_carlo, args.seed, ex, progress,
+                                  jit=args.jit)
+    s = mc.summary(rows)
+    print(mc.format_summary(s))
+    with result_folder(args.out) as folder:
+        cols = {k: [r.get(k, 0.0) for r in rows] for k in rows[0]}
+        write_csv(folder / "monte_carlo.csv", cols)
+        folder.meta.update({"monte_carlo": {"runs": args.monte_carlo, "seed": args.seed,
+                                            "spec": sc.monte_carlo, **s},
+                            "scenario": sc.raw, "scenario_file": sc.source,
+                            **provenance(model)})
+        if not args.no_plots:
+            from ..viz.figures import plot_monte_carlo
+            plot_monte_carlo(rows, folder / "monte_carlo.png", f"{sc.name}: {len(rows)} runs")
+    print("wrote " + ", ".join(str(f) for f in folder.files))
+    if s["departed"]:
+        print(f"ductuav: error: {s['departed']} of {s['runs']} runs departed", file=sys.stderr)
+        return EXIT_FAILED
+    return 0
+
+
+def _executor(args, stack):
+    """None (this process), spawned processes (--workers) or a Dask cluster (--scheduler)."""
+    if args.scheduler:
+        try:
+            import distributed
+        except ImportError as exc:
+            raise ConfigError(f"--scheduler needs dask.distributed (pip install "
+                              f"'ductuav[cluster]'): {exc}") from None
+        client = stack.enter_context(distributed.Client(args.scheduler))
+        return client.get_executor(pure=False)
+    if args.workers > 1:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        return stack.enter_context(ProcessPoolExecutor(args.workers,
+                                                       mp_context=mp.get_context("spawn")))
+    return None
 
 
 def _simulate(args, rrd) -> int:
@@ -320,6 +381,14 @@ def add_simulate_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--jit", action=argparse.BooleanOptionalAction, default=True,
                     help="compile the RK4 step with gcc (falls back with a warning)")
     sp.add_argument("--no-plots", action="store_true", help="no PNG")
+    mc = sp.add_argument_group("Monte Carlo (the scenario's [monte_carlo] ranges, gust seeds)")
+    mc.add_argument("--monte-carlo", type=int_in(1, 10_000), metavar="N",
+                    help="run N perturbed copies; monte_carlo.csv, percentiles in run.json")
+    mc.add_argument("--seed", type=int_in(0, 2**31 - 1), default=0,
+                    help="Monte Carlo seed (run k draws from (seed, k)) (default %(default)s)")
+    mc.add_argument("--workers", type=int_in(1, 1024), default=1,
+                    help="local processes (default %(default)s)")
+    mc.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786)")
     add_rerun_options(sp)
     sp.set_defaults(func=cmd_simulate)
     return sp

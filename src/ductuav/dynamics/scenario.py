@@ -43,6 +43,12 @@ dotted key)::
                                            # a trim starts in trim relative to the air, the
                                            # SAS holds it there (explicit states: over ground)
 
+    [monte_carlo]                          # optional: what `simulate --monte-carlo N` draws:
+    u_m_s = 0.5  q_dps = 2.0  pitch_deg = 1.0   # uniform half-widths of initial-state
+                                           # perturbations (the keys of [initial.perturbation];
+                                           # m/s <= 10, deg and deg/s <= 90)
+    gust_seeds = true                      # a new [turbulence] seed per run (default true)
+
     [sas]                                  # optional stability augmentation, either
     design = "lqr"                         #   designed: LQR gains scheduled over speed,
     design_speeds_m_s = [0.0, 20.0, 1.0]   #   from the table at run time (dynamics.sas),
@@ -121,6 +127,7 @@ class Scenario:
     sweep: dict | None = None
     limits: FlightLimits = field(default_factory=FlightLimits)
     wind_n: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    monte_carlo: dict | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,11 +198,8 @@ def load_scenario(path) -> Scenario:
         pert = {}
         ps = ini.section("perturbation", optional=True)
         if ps is not None:
-            for k in _PERTURB:
-                if ps.has(k):
-                    v = ps.float(k, -1e3, 1e3)
-                    pert[k.rsplit("_", 1)[0] if not k.endswith("_m_s") else k[:-4]] = (
-                        np.radians(v) if k.endswith(("_deg", "_dps")) else v)
+            pert = {_state_name(k): _state_si(k, ps.float(k, -1e3, 1e3))
+                    for k in _PERTURB if ps.has(k)}
             ps.done()
         initial = InitialCondition(
             "trim", speed=ini.float("speed_m_s", 0.0, 100.0, default=0.0),
@@ -236,6 +240,7 @@ def load_scenario(path) -> Scenario:
                 if ts.has("airspeed_m_s") else -1.0,
                 "seed": ts.int("seed", 0, 2**31 - 1, default=0)}
         ts.done()
+    mc = _read_monte_carlo(root.section("monte_carlo", optional=True))
     wind_n = (0.0, 0.0, 0.0)
     ws = root.section("wind", optional=True)
     if ws is not None:
@@ -258,7 +263,7 @@ def load_scenario(path) -> Scenario:
     limits = _read_limits(root.section("limits", optional=True))
     root.done()
     return Scenario(name, desc, duration, dt, initial, tuple(signals), turb, sas, table,
-                    str(path), data, limits=limits, wind_n=wind_n)
+                    str(path), data, limits=limits, wind_n=wind_n, monte_carlo=mc)
 
 
 def _read_limits(ls: Section | None) -> FlightLimits:
@@ -365,6 +370,28 @@ def initial_state(model, ini: InitialCondition):
     u = np.array([e.get("rpm_cmd_front", e["rpm_front"]), e.get("rpm_cmd_aft", e["rpm_aft"]),
                   e.get("vane_common", 0.0), e.get("vane_diff", 0.0), e.get("tilt", 0.0)])
     return x, u, None
+
+
+def _state_name(key: str) -> str:
+    """'u_m_s' -> 'u', 'q_dps' -> 'q', 'roll_deg' -> 'roll'."""
+    return key[:-4] if key.endswith("_m_s") else key.rsplit("_", 1)[0]
+
+
+def _state_si(key: str, v: float) -> float:
+    return float(np.radians(v)) if key.endswith(("_deg", "_dps")) else v
+
+
+def _read_monte_carlo(ms) -> dict | None:
+    """[monte_carlo]: half-widths of the uniform initial-state perturbations (the keys of
+    [initial.perturbation]; SI out) and gust_seeds."""
+    if ms is None:
+        return None
+    ranges = {_state_name(k): _state_si(k, ms.float(k, 0.0, 10.0 if k.endswith("_m_s")
+                                                    else 90.0))
+              for k in _PERTURB if ms.has(k)}
+    out = {"ranges": ranges, "gust_seeds": ms.bool("gust_seeds", True)}
+    ms.done()
+    return out
 
 
 def steady_wind_body(x, wind_n) -> np.ndarray:

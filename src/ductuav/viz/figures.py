@@ -125,6 +125,35 @@ def plot_envelope(cols: dict[str, np.ndarray], edges: dict[str, np.ndarray],
 
 
 
+def plot_monte_carlo(rows: list[dict], path: Path, title: str) -> Path:
+    """Histograms of the Monte Carlo outcome metrics (departed runs in red, the 5/50/95th
+    percentiles of all runs dashed)."""
+    from ..dynamics.monte_carlo import METRICS, PERCENTILES
+    plt = pyplot()
+    names = METRICS[1:]
+    fig, ax = plt.subplots(2, 3, figsize=(12, 6.5))
+    dep = np.array([r["departed"] > 0 for r in rows])
+    for a, m in zip(ax.ravel(), names, strict=False):
+        x = np.array([r[m] for r in rows], float)
+        ok = np.isfinite(x)
+        if ok.any():
+            bins = np.histogram_bin_edges(x[ok], bins=min(30, max(5, ok.sum() // 3)))
+            a.hist([x[ok & ~dep], x[ok & dep]], bins=bins, stacked=True,
+                   color=["tab:blue", "tab:red"], label=["within limits", "departed"])
+            for p in PERCENTILES:
+                a.axvline(np.percentile(x[ok], p), color="k", ls="--", lw=0.8)
+        a.set_xlabel(m)
+        a.grid(alpha=0.3)
+    ax[0, 0].legend(fontsize=7)
+    for a in ax.ravel()[len(names):]:
+        a.set_visible(False)
+    fig.suptitle(f"{title} ({int(dep.sum())} departed; dashed: p5, p50, p95)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def plot_transition(nodes: FlightRecord, resim: FlightRecord | None, out_dir, title: str,
                     resim_closed: FlightRecord | None = None) -> list[Path]:
     """transition.png (the OCP's nodes, the open-loop 6-DOF re-simulation and the closed-loop
