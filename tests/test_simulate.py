@@ -446,3 +446,18 @@ def test_cli_monte_carlo_writes_rows_and_percentiles(table_path, tmp_path, capsy
     with pytest.raises(SystemExit) as ei:                    # argparse: usage + exit 2
         main(["simulate", str(p), "--out", str(tmp_path / "x"), "--monte-carlo", "0"])
     assert ei.value.code == 2 and "--monte-carlo: 0 is outside" in capsys.readouterr().err
+
+
+def test_long_simulation_runs_in_chunks_with_progress(model, monkeypatch):
+    """A run longer than a chunk is rolled out chunk by chunk, each from the last state: the
+    same states as one rollout (bit for bit), progress after each chunk."""
+    from ductuav.dynamics import simulate as sim_mod
+    t = find_trim(model, 5.0)
+    x0 = t.state.copy()
+    x0[11] += 0.02
+    whole = simulate(model, x0, t.control, 0.5, 0.01)
+    monkeypatch.setattr(sim_mod, "CHUNK_STEPS", 7)
+    seen = []
+    parts = simulate(model, x0, t.control, 0.5, 0.01, progress=lambda d, n: seen.append((d, n)))
+    np.testing.assert_array_equal(parts.x, whole.x)
+    assert seen == [(d, 50) for d in (7, 14, 21, 28, 35, 42, 49, 50)]

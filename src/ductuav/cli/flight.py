@@ -311,7 +311,7 @@ def _simulate(args, rrd) -> int:
     from ..results import add_simulation, write_sweep
     sc = load_scenario(args.scenario)
     model = flight_model(args, sc.table)
-    res = run_scenario(sc, model, jit=args.jit)
+    res = run_scenario(sc, model, jit=args.jit, progress=_step_progress)
     if res.sweep is not None:
         files = write_sweep(res.sweep, args.out, model, plots=not args.no_plots)
         print(f"{sc.name}: {len(res.sweep.results)} trim points; wrote "
@@ -342,6 +342,13 @@ def _simulate(args, rrd) -> int:
               file=sys.stderr)
         return EXIT_FAILED
     return 0
+
+
+def _step_progress(done: int, n: int) -> None:
+    """Progress of a simulation longer than one chunk (dynamics.simulate.CHUNK_STEPS)."""
+    from ..dynamics.simulate import CHUNK_STEPS
+    if n > CHUNK_STEPS:
+        print(f"\rsimulate: {done:,}/{n:,} steps", end="" if done < n else "\n", flush=True)
 
 
 def rerun_path(args):

@@ -403,9 +403,10 @@ def steady_wind_body(x, wind_n) -> np.ndarray:
     return C.T @ np.asarray(wind_n, float)
 
 
-def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit: bool = False
-                 ) -> ScenarioResult:
-    """Trim (or set) the initial state, build the inputs and turbulence, simulate."""
+def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit: bool = False,
+                 progress=None) -> ScenarioResult:
+    """Trim (or set) the initial state, build the inputs and turbulence, simulate
+    (``progress``: see :func:`~ductuav.dynamics.simulate.simulate`)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     if model is None:
@@ -448,7 +449,7 @@ def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit
     try:
         sim = simulate(model, x0, u0, scenario.duration, scenario.dt,
                        signals=scenario.signals, wind_b=wind, jit=jit, sas=sas, ref=ref,
-                       wind_n=scenario.wind_n)
+                       wind_n=scenario.wind_n, progress=progress)
     except ConvergenceError as exc:          # non-finite state: an outcome, reported
         if exc.result is None:
             raise

@@ -333,9 +333,30 @@ class SimResult:
             source=source)
 
 
+#: steps per rollout chunk of :func:`simulate` (progress is reported between chunks)
+CHUNK_STEPS = 20_000
+
+
+def _chunked_rollout(sim: Simulator, x0, U, W, ref, wind_n, progress) -> np.ndarray:
+    """X (n+1, 15): :meth:`Simulator.rollout` chunk by chunk, each from the last state."""
+    n = U.shape[0]
+    parts, x = [x0[None, :]], x0
+    for a in range(0, n, CHUNK_STEPS):
+        b = min(n, a + CHUNK_STEPS)
+        Xc = sim.rollout(x, U[a:b], W[a:b], None if ref is None else ref[a:b], wind_n)[1:]
+        parts.append(Xc)
+        x = Xc[-1]
+        if progress is not None:
+            progress(b, n)
+        if not np.all(np.isfinite(x)):                 # the rest would be NaN as well
+            parts.append(np.full((n - b, x0.size), np.nan))
+            break
+    return np.vstack(parts)
+
+
 def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, signals=(),
              wind_b=None, simulator: Simulator | None = None, jit: bool = False,
-             sas: RateSAS | None = None, ref=None, wind_n=None) -> SimResult:
+             sas: RateSAS | None = None, ref=None, wind_n=None, progress=None) -> SimResult:
     """Simulate from x0 with controls u_trim + signals for ``duration`` [s] at step dt [s].
 
     ref: the SAS references at the N+1 times (N+1, n_ref), or None (the SAS's own).
@@ -344,6 +365,8 @@ def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, sign
     wind_b: None, (N, 3) per step or a callable t -> (len(t), 3) [m/s, body axes]: the
     turbulence. wind_n: the steady wind (3,) [m/s, NED, the air's velocity over the ground;
     None: still air]; x0's velocity is over the ground (add the wind for a trim in the air).
+    progress: called with (steps done, steps) after each chunk of :data:`CHUNK_STEPS` (a long
+    run can be followed, and interrupted between chunks).
     Raises ConvergenceError (result: the SimResult) if the state becomes non-finite.
     """
     n = int(round(duration / dt))
@@ -369,8 +392,8 @@ def simulate(model: FlightModel, x0, u_trim, duration: float, dt: float, *, sign
         if ref.shape[0] != n + 1:
             raise ConfigError(f"ref must have {n + 1} rows, got {ref.shape[0]}")
     wind_n = np.zeros(3) if wind_n is None else np.asarray(wind_n, float).reshape(3)
-    X = sim.rollout(np.asarray(x0, float), U[:-1], W[:-1],
-                    ref=None if ref is None else ref[:-1], wind_n=wind_n)
+    X = _chunked_rollout(sim, np.asarray(x0, float), U[:-1], W[:-1],
+                         None if ref is None else ref[:-1], wind_n, progress)
     finite = bool(np.all(np.isfinite(X)))
     U = sim.total_controls(X, U, ref, wind_n)
     outs = sim.outputs(np.nan_to_num(X), U, W, wind_n)
