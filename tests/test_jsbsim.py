@@ -80,9 +80,9 @@ def test_trim_cross_check(shipped_model, aircraft, speed):
 def test_off_trim_accelerations_agree(shipped_model, aircraft):
     """Away from trim (rates, sideslip, vanes, tilt): the same accelerations as ours."""
     from ductuav.dynamics.rigid_body import RATE, VEL
-    from ductuav.dynamics.trim import find_trim
+    from ductuav.dynamics.trim import trim_point
     from ductuav.export.jsbsim_fly import accelerations, load_fdm, set_state
-    tr = find_trim(shipped_model, 5.0)
+    tr = trim_point(shipped_model, 5.0)
     x, u = tr.state.copy(), tr.control.copy()
     x[7:13] += [1.0, 0.5, 0.7, 0.2, -0.3, 0.25]
     u[2:5] += [0.05, -0.04, np.radians(4.0)]
@@ -96,9 +96,9 @@ def test_off_trim_accelerations_agree(shipped_model, aircraft):
 
 def _doublet(model, aircraft, speed, amplitude_rpm):
     from ductuav.dynamics.simulate import Doublet, control_history, simulate
-    from ductuav.dynamics.trim import find_trim
+    from ductuav.dynamics.trim import trim_point
     from ductuav.export.jsbsim_fly import compare, fly
-    tr = find_trim(model, speed)
+    tr = trim_point(model, speed)
     sig = [Doublet("rpm_differential", 1.0, amplitude_rpm * np.pi / 30.0, 1.0)]
     sim = simulate(model, tr.state, tr.control, 5.0, DT, signals=sig)
     run = fly(aircraft, tr.state, control_history(tr.control, sig, sim.t), DT,

@@ -340,12 +340,10 @@ def _read_signal(s: Section, duration: float):
 def initial_state(model, ini: InitialCondition):
     """(x0, u0, trim or None) of an initial condition."""
     from .rigid_body import quat_from_euler
-    from .trim import find_trim, optimise_trim
-    if ini.mode == "trim":
-        if ini.optimise:
-            tr = optimise_trim(model, ini.speed, ini.climb, ini.turn_rate)
-        else:
-            tr = find_trim(model, ini.speed, ini.climb, ini.turn_rate, tilt=ini.tilt)
+    from .trim import trim_point
+    if ini.mode == "trim":          # cold start, else continued from hover (as `ductuav trim`)
+        tr = trim_point(model, ini.speed, ini.climb, ini.turn_rate, tilt=ini.tilt,
+                        optimise=ini.optimise)
         x = tr.state.copy()
         u = tr.control.copy()
         p = ini.perturbation

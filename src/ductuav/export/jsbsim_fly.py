@@ -170,10 +170,11 @@ class TrimCheck:
 
 def check_trim(model, out_dir, speed: float = 0.0, *, climb: float = 0.0, tilt: float = 0.0,
                dt: float = 0.005) -> TrimCheck:
-    """Trim our model (``find_trim``), set JSBSim to that state, return both accelerations."""
+    """Trim our model (``trim_point``: cold, else continued from hover), set JSBSim to that
+    state, return both accelerations."""
     from ..dynamics.rigid_body import RATE, VEL
-    from ..dynamics.trim import find_trim
-    tr = find_trim(model, speed, climb, tilt=tilt)
+    from ..dynamics.trim import trim_point
+    tr = trim_point(model, speed, climb, tilt=tilt)
     fdm = load_fdm(out_dir, dt)
     set_state(fdm, tr.state, tr.control, rho=model.rho)
     xd = model.xdot(tr.state, tr.control)

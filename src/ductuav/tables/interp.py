@@ -234,7 +234,7 @@ class AeroTable:
             g = c - beta * a * (mx - amx) - c0 - a * amx - b * mz
             sign = smooth_sign(mx / (HOVER_BLEND_MU + mu * np.sin(np.radians(REARWARD_BAND_DEG))))
             delta = (sign - 1.0) * g + (1.0 - beta) * a * (mx - amx)
-            c = c + ca.mtimes(ca.DM(self.odd_projection(sel)), delta)
+            c = c + ca.mtimes(ca.sparsify(ca.DM(self.odd_projection(sel))), delta)
             self._loads_functions[owners] = (sel, ca.Function(
                 "aero_loads_coefficients", [mu, al, k, mx, mz], [c],
                 ["mu", "alpha", "k", "mu_x", "mu_z"], ["c"]))
