@@ -297,19 +297,18 @@ def test_compiled_node_equals_sx_node(model):
 def test_lateral_rates_stay_in_their_band(model):
     """The vanes and the bank keep the side speed and the roll and yaw rates picked up
     (running Radau quadrature of dv/dt, dp/dt, dr/dt less the banked plane flight's change)
-    within their bands at every node, the yaw band binds somewhere (else the constraint would
+    within their bands at every node, the rate band binds somewhere (else the constraint would
     not be doing anything on this problem), and the bank follows the roll rate picked up."""
     import casadi as ca
 
-    from ductuav.ocp.nlp import BANK_RATE_BAND, LATERAL_RATE_BAND, LATERAL_SPEED_BAND, RADAU
+    from ductuav.ocp.nlp import LATERAL_RATE_BAND, LATERAL_SPEED_BAND, RADAU
     ocp = TransitionOCP(model, load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST))
     seen = []
     res = ocp.solve(progress=seen.append)
     rates = np.asarray(ocp.opti.value(ocp.lateral_rates))
     assert res.converged and rates.shape == (2, N_TEST - 1)
-    assert np.abs(rates[0]).max() <= BANK_RATE_BAND * (1 + 1e-6)
-    assert np.abs(rates[1]).max() <= LATERAL_RATE_BAND * (1 + 1e-6)
-    assert np.abs(rates[1]).max() >= 0.5 * LATERAL_RATE_BAND
+    assert np.abs(rates).max() <= LATERAL_RATE_BAND * (1 + 1e-6)
+    assert np.abs(rates).max() >= 0.5 * LATERAL_RATE_BAND
     # the carried rates are the running Radau quadrature of dp/dt, dr/dt (the defects hold)
     N = N_TEST
     A = RADAU[res.scheme][1]
