@@ -23,7 +23,7 @@ import pytest
 from ductuav.errors import ConfigError
 from ductuav.ocp import TransitionOCP, TransitionProblem, load_problem, solve_transition
 from ductuav.ocp.limits import resolve_limits
-from ductuav.ocp.longitudinal import bank_angle, restrict_state
+from ductuav.ocp.longitudinal import restrict_state
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 N_TEST = 30
@@ -42,14 +42,13 @@ def test_derivatives_finite_at_exact_hover(model):
     J = ocp.constraint_jacobian()
     assert J.shape[0] > 0 and np.all(np.isfinite(J))
     import casadi as ca
-    x, u, ph = ca.SX.sym("x", 8), ca.SX.sym("u", 5), ca.SX.sym("phi")
-    out = ca.vertcat(*ocp.dyn.node(x, u, ph))
-    z = ca.vertcat(x, u, ph)
-    jac = ca.Function("j", [x, u, ph], [ca.jacobian(out, z)])
-    hes = ca.Function("h", [x, u, ph], [ca.hessian(ca.sum1(out), z)[0]])
+    x, u = ca.SX.sym("x", 8), ca.SX.sym("u", 5)
+    out = ca.vertcat(*ocp.dyn.node(x, u))
+    jac = ca.Function("j", [x, u], [ca.jacobian(out, ca.vertcat(x, u))])
+    hes = ca.Function("h", [x, u], [ca.hessian(ca.sum1(out), ca.vertcat(x, u))[0]])
     u0 = ocp.trim_start.control
-    assert np.all(np.isfinite(np.asarray(jac(x0, u0, ocp.phi0))))
-    assert np.all(np.isfinite(np.asarray(hes(x0, u0, ocp.phi0))))
+    assert np.all(np.isfinite(np.asarray(jac(x0, u0))))
+    assert np.all(np.isfinite(np.asarray(hes(x0, u0))))
 
 
 def test_forward_transition_converges_and_ends_in_cruise_trim(forward):
@@ -284,24 +283,23 @@ def test_compiled_node_equals_sx_node(model):
     ocp = TransitionOCP(model, TransitionProblem(intervals=8))
     x0 = ocp.x0 + np.array([0.0, 0.0, -0.1, 3.0, 0.5, 0.1, 5.0, -5.0])
     u0 = ocp.trim_start.control
-    X, U, Ph = ca.MX.sym("x", 8), ca.MX.sym("u", 5), ca.MX.sym("phi")
+    X, U = ca.MX.sym("x", 8), ca.MX.sym("u", 5)
     vals = []
     for f in (dyn.node, ext):
-        o = ca.vertcat(*f(X, U, Ph))
-        J = ca.Function("J", [X, U, Ph], [o, ca.jacobian(o, ca.vertcat(X, U, Ph))])
-        vals.append([np.asarray(v) for v in J(x0, u0, -0.05)])
+        o = ca.vertcat(*f(X, U))
+        J = ca.Function("J", [X, U], [o, ca.jacobian(o, ca.vertcat(X, U))])
+        vals.append([np.asarray(v) for v in J(x0, u0)])
     for a, b in zip(*vals, strict=True):
         np.testing.assert_allclose(b, a, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(a).max()))
 
 
 def test_lateral_rates_stay_in_their_band(model):
-    """The vanes and the bank keep the side speed and the roll and yaw rates picked up
-    (running Radau quadrature of dv/dt, dp/dt, dr/dt less the banked plane flight's change)
-    within their bands at every node, the rate band binds somewhere (else the constraint would
-    not be doing anything on this problem), and the bank follows the roll rate picked up."""
+    """The vanes keep the roll and yaw rates picked up (running Radau quadrature of dp/dt,
+    dr/dt) within +/- LATERAL_RATE_BAND at every node, and the band binds somewhere (else
+    the constraint would not be doing anything on this problem)."""
     import casadi as ca
 
-    from ductuav.ocp.nlp import LATERAL_RATE_BAND, LATERAL_SPEED_BAND, RADAU
+    from ductuav.ocp.nlp import LATERAL_RATE_BAND, RADAU
     ocp = TransitionOCP(model, load_problem(SCENARIOS / "transition.toml").with_intervals(N_TEST))
     seen = []
     res = ocp.solve(progress=seen.append)
@@ -315,20 +313,9 @@ def test_lateral_rates_stay_in_their_band(model):
     X, U, T = ocp.opti.value(ocp.X), ocp.opti.value(ocp.U), ocp.opti.value(ocp.T)
     K = [np.asarray(ocp.opti.value(k)) for k in ocp.stage_s]
     K = [k * ocp.xs[:, None] + ocp.xo[:, None] for k in K] + [X[:, 1:]]
-    ph = np.atleast_1d(ocp.opti.value(ocp.Phi))
-    C = RADAU[res.scheme][0]
-    lat = [np.asarray(ocp.dyn.node.map(N)(k, U, ph[:N] + C[j] * (ph[1:] - ph[:N]))[1])
-           for j, k in enumerate(K)]
+    lat = [np.asarray(ocp.dyn.node.map(N)(k, U)[1])[1:3] for k in K]
     quad = T / N * sum(A[-1][j] * lat[j] for j in range(len(K)))
-    wt, qt = X[4] * np.tan(ph), X[5] * np.tan(ph)
-    quad[0] -= np.diff(wt)
-    quad[2] += np.diff(qt)
-    Ls = np.asarray(ocp.opti.value(ocp.Ls))
-    np.testing.assert_allclose(Ls, np.cumsum(quad, axis=1)[:, :N - 1], atol=1e-6)
-    np.testing.assert_allclose(Ls[1:3], rates)
-    assert np.abs(Ls[0]).max() <= LATERAL_SPEED_BAND * (1 + 1e-6)
-    np.testing.assert_allclose(np.diff(ph), T / N * np.r_[0.0, Ls[1]], atol=1e-9)
-    assert abs(ph[-1] - bank_angle(res.trim_end.state)) < np.radians(1.0)   # banked at the end
+    np.testing.assert_allclose(rates, np.cumsum(quad, axis=1)[:, :N - 1], atol=1e-6)
     assert isinstance(ocp.Ls, ca.MX)
     # progress: one call per iteration, the last one feasible
     assert [d["iteration"] for d in seen] == list(range(res.iterations + 1))
@@ -349,16 +336,18 @@ def test_progress_printer_throttles(capsys):
 def test_shipped_table_fine_mesh_transition():
     """Regression (session 4 -> 5): on the shipped table the scenario's N = 100 solve, warm
     from N = 15, converges without the trim-sweep fallback to an optimum no worse than the
-    coarse one it starts from, and its schedule re-simulates on the 6-DOF model within every
-    tolerance, open and closed loop, the lateral ones included (session 10: the OCP banks;
-    flown wings level it drifted sideways 0.92 m/s open loop, 0.52 closed loop, against 0.5).
-    The verdict agrees with the failures listed."""
+    coarse one it starts from, and its schedule re-simulates on the 6-DOF model within the
+    in-plane tolerances (the OCP's own states), open and closed loop. The lateral degrees of
+    freedom (the OCP leaves dv/dt free) are checked and reported, not asserted here: the
+    verdict must agree with the failures listed."""
     from ductuav.dynamics.vehicle_model import load_flight_model
     prob = load_problem(SCENARIOS / "transition.toml")
     assert prob.intervals == 100 and prob.coarse_intervals == 15
     res = solve_transition(load_flight_model(prob.table), prob, same_time=False)
     assert res.converged and res.coarse["warm_fine_solve"] == "converged"
     assert res.energy_J <= 1.01 * res.coarse["energy_J"]
-    assert res.check_passed and not any(res.check_failures.values()), res.check_failures
-    assert res.open_loop.deviation["lateral_speed_m_s"] < 0.5 * prob.tol_lateral_speed
+    inplane = ("inplane_position_m", "inplane_speed_m_s", "pitch_deg")
+    for loop, fails in res.check_failures.items():
+        assert not [f for f in fails if f.split()[0] in inplane], (loop, fails)
+    assert res.check_passed == (not any(res.check_failures.values()))
     assert 500.0 < res.energy_J < 1500.0

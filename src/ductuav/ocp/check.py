@@ -5,7 +5,7 @@ loop, with the naive-schedule comparison.
 (:class:`~ductuav.dynamics.simulate.Simulator`, RK4, max(resim_substeps, dt / (tau_m / 4))
 steps per interval), open loop and closed loop (the schedule as feed-forward plus a
 :class:`~ductuav.dynamics.simulate.RateSAS` tracking the OCP's theta(t), q(t), forward and
-down speed, the OCP's bank and zero lateral speed, gains from [check]: the vehicle is unstable in
+down speed, zero lateral speed and phi = 0, gains from [check]: the vehicle is unstable in
 hover, so an open-loop path drifts whatever the schedule); the deviation over the horizon
 on all six degrees of freedom (in the OCP's plane: north/down, u/w, pitch; lateral: east, v,
 roll, yaw, with their own [check] tolerances) and the constraint violations on both paths are
@@ -157,12 +157,11 @@ def deviation(X_ocp15, X_sim15) -> dict:
 
 
 def tracking_reference(res: TransitionResult, t) -> np.ndarray:
-    """(len(t), 5) SAS references at times t from the OCP: theta, q, the bank phi, the forward
-    and down earth-axis speeds of the lifted nodes (linear in time)."""
-    from ..dynamics.rigid_body import dcm_from_quat
-    X = res.states_full
-    v_n = np.array([np.asarray(dcm_from_quat(ca.DM(x[3:7]))) @ x[7:10] for x in X])
-    cols = (res.states[:, 2], res.states[:, 5], res.bank, v_n[:, 0], v_n[:, 2])
+    """(len(t), 5) SAS references at times t from the OCP: theta, q, phi = 0, the forward and
+    down earth-axis speeds (theta, u, w of the nodes, linear in time)."""
+    th, ub, wb = res.states[:, 2], res.states[:, 3], res.states[:, 4]
+    cols = (th, res.states[:, 5], np.zeros_like(th), ub * np.cos(th) + wb * np.sin(th),
+            -ub * np.sin(th) + wb * np.cos(th))
     return np.stack([np.interp(t, res.t, c) for c in cols], axis=1)
 
 

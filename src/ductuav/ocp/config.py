@@ -55,15 +55,17 @@ dotted key; every key but ``problem.name`` and ``transition.speed_end_m_s`` has 
     resim_substeps = 4                     # re-simulation RK4 steps per interval (at least
                                            # enough for h <= tau_m / 4)
     tol_position_m = 0.5                   # OCP vs re-simulation over the horizon, in the
-                                           # OCP's plane (north/down, u/w, pitch)
+                                           # OCP's plane (north/down, u/w, pitch); the
+                                           # lateral drift (the OCP leaves dv/dt free) is
+                                           # reported beside it
     tol_speed_m_s = 0.3
     tol_pitch_deg = 2.0
-    tol_lateral_position_m = 1.0           # the lateral degrees of freedom (held in the OCP
-    tol_lateral_speed_m_s = 0.5            # by the vanes and the bank, within bands): east,
-    tol_roll_deg = 5.0                     # v, roll and yaw of the re-simulation against
-    tol_yaw_deg = 5.0                      # the OCP's (banked) lifted states
+    tol_lateral_position_m = 1.0           # the lateral degrees of freedom (not in the OCP:
+    tol_lateral_speed_m_s = 0.5            # held by the vane balance, dv/dt left free):
+    tol_roll_deg = 5.0                     # east, v, roll and yaw of the re-simulation,
+    tol_yaw_deg = 5.0                      # each against zero
     sas_pitch_rpm_per_dps = 5.0            # tracking SAS of the closed-loop re-simulation
-    sas_pitch_rpm_per_deg = 10.0           # (RateSAS: theta, q, phi follow the OCP)
+    sas_pitch_rpm_per_deg = 10.0           # (RateSAS: theta, q follow the OCP; phi -> 0)
     sas_roll_deg_per_dps = 0.3
     sas_roll_deg_per_deg = 0.6
     sas_yaw_deg_per_dps = 0.3

@@ -13,24 +13,19 @@ from .longitudinal import RPM, LongitudinalDynamics
 
 def _accel_trim_solver(dyn: LongitudinalDynamics, tilt: float):
     """Newton rootfinder of the quasi-steady accelerated level flight at speed V with NED
-    acceleration a along north: unknowns z = (theta, phi, omega_cmd_front, omega_cmd_aft,
-    vane_common, vane_diff), parameters (V, a); the state lifted at bank phi
-    (:func:`~ductuav.ocp.longitudinal.lift_state`) with (u, w) = V (cos theta, sin theta cos
-    phi), which flies north level; equations: the NED acceleration (a, 0, 0), dq/dt = dp/dt =
-    dr/dt = 0, with q = 0 and Omega = omega_cmd (motors at rest)."""
-    z = ca.SX.sym("z", 6)
+    acceleration a along north: unknowns z = (theta, omega_cmd_front, omega_cmd_aft,
+    vane_common, vane_diff), parameters (V, a); equations: d2 north/dt2 = a, d2 down/dt2 = 0,
+    dq/dt = dp/dt = dr/dt = 0 with q = 0 and Omega = omega_cmd (motors at rest)."""
+    z = ca.SX.sym("z", 5)
     pa = ca.SX.sym("p", 2)
-    th, ph = z[0], z[1]
-    x = ca.vertcat(0, 0, th, pa[0] * ca.cos(th), pa[0] * ca.sin(th) * ca.cos(ph), 0, z[2], z[3])
-    u = ca.vertcat(z[2], z[3], z[4], z[5], tilt)
-    xd, lat, pw, _, _ = dyn.node(x, u, ph)
-    ud, vd, wd = xd[3], lat[0], xd[4]
-    ct, st, cp, sp = ca.cos(th), ca.sin(th), ca.cos(ph), ca.sin(ph)
-    an = ct * ud + st * (sp * vd + cp * wd)
-    ae = cp * vd - sp * wd
-    dn = -st * ud + ct * (sp * vd + cp * wd)
+    th = z[0]
+    x = ca.vertcat(0, 0, th, pa[0] * ca.cos(th), pa[0] * ca.sin(th), 0, z[1], z[2])
+    u = ca.vertcat(z[1], z[2], z[3], z[4], tilt)
+    xd, lat, pw, _, _ = dyn.node(x, u)
+    an = xd[3] * ca.cos(th) + xd[4] * ca.sin(th)
+    dn = -xd[3] * ca.sin(th) + xd[4] * ca.cos(th)
     g = dyn.model.g
-    res = ca.vertcat((an - pa[1]) / g, ae / g, dn / g, xd[5], lat[1], lat[2])
+    res = ca.vertcat((an - pa[1]) / g, dn / g, xd[5], lat[1], lat[2])
     G = ca.Function("accel_trim", [z, pa], [res])
     solver = ca.rootfinder("accel_trim_newton", "newton", G,
                            {"abstol": 1e-10, "max_iter": 50, "error_on_fail": True})
@@ -61,8 +56,8 @@ def naive_schedule(model, dyn: LongitudinalDynamics, problem: TransitionProblem,
     for v in V:
         if z is None:        # the level trim tilted by the d'Alembert angle, then continuation
             r = sweep.results[int(np.argmin(np.abs(sp - v)))]
-            z0 = [r.theta - np.arctan2(a, model.g), r.phi, r.control[0], r.control[1],
-                  r.control[2], r.control[3]]
+            z0 = [r.theta - np.arctan2(a, model.g), r.control[0], r.control[1], r.control[2],
+                  r.control[3]]
         else:
             z0 = z
         try:
@@ -74,7 +69,7 @@ def naive_schedule(model, dyn: LongitudinalDynamics, problem: TransitionProblem,
         _, _, pw = out(z, [v, a])
         P.append(float(pw))
         TH.append(z[0])
-        CMD.append(z[2:4])
+        CMD.append(z[1:3])
     TH, CMD = np.array(TH), np.array(CMD)
     lim = resolve_limits(model, p)
     feasible = bool(TH.min() >= p.pitch_min and TH.max() <= p.pitch_max

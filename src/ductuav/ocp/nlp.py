@@ -10,12 +10,9 @@ model's f and outputs, common subexpressions eliminated) is mapped over all 2N (
 (An RK4 multiple-shooting variant was tried first: the motor pole forces 2-9 RK4 sub-steps per
 interval and its mapped Hessian made a 30-interval solve take 25-120 s.)
 
-*Constraints.* x_0 = trim at speed_start (exact hover: V = 0), phi_0 its bank; at node N
-(with u_{N-1}): d(u, w, q, Omega_f, Omega_a)/dt = 0, q = 0, d down/dt = 0, d north/dt =
-speed_end, dv/dt = dp/dt = dr/dt = 0 (steady, level flight at the target speed in the
-vertical plane: a trim of that speed, sideslipping w tan phi where the trim crabs). The
-lateral balance: the side speed, roll and yaw rates picked up within their bands, the bank
-(|phi| <= 20 deg) following the roll rate (:mod:`ductuav.ocp.longitudinal`). Path: command RPM
+*Constraints.* x_0 = trim at speed_start (exact hover: V = 0); at node N (with u_{N-1}):
+d(u, w, q, Omega_f, Omega_a)/dt = 0, q = 0, d down/dt = 0, d north/dt = speed_end (steady, level
+flight at the target speed: the trim of that speed when the tilt is fixed). Path: command RPM
 bounds, |(Omega_c - Omega)/tau_m| <= RPM-rate limit at each interval start (the maximum of the
 first-order response over the interval), per-duct vane and tilt bounds, |down - down_0| <= band,
 theta bounds, the AoA cone u sin(a_max) - w cos(a_max) >= 0, w cos(a_min) - u sin(a_min) >= 0
@@ -23,8 +20,7 @@ theta bounds, the AoA cone u sin(a_max) - w cos(a_max) >= 0, w cos(a_min) - u si
 power <= power_max (at the nodes).
 
 *Objective.* energy: E / E_ref; time: T / T_ref; mixed: (E + weight_time T) / E_ref; plus
-weight_smooth * (sum |Delta u_scaled|^2 + sum (p_k / LATERAL_RATE_BAND)^2) / N (a
-control-increment and bank-rate regularisation).
+weight_smooth * sum |Delta u_scaled|^2 / N (a control-increment regularisation).
 
 *Scaling* (AeroSandbox-like: variable = offset + scale * decision variable): positions by the
 guess distance and the altitude band, speeds by max(V, 1) m/s, theta 0.5 rad, q 1 rad/s, fan
@@ -45,14 +41,7 @@ import numpy as np
 from ..errors import ConfigError, ConvergenceError
 from .config import TransitionProblem
 from .limits import resolve_limits
-from .longitudinal import (
-    N_LON,
-    N_U,
-    LongitudinalDynamics,
-    bank_angle,
-    lift_states,
-    restrict_state,
-)
+from .longitudinal import N_LON, N_U, LongitudinalDynamics, lift_states, restrict_state
 from .result import TransitionResult
 
 #: Radau IIA tableaux (c, A; b = last row of A, stiffly accurate, c_s = 1), Hairer & Wanner,
@@ -72,15 +61,6 @@ RADAU: dict[str, tuple[np.ndarray, np.ndarray]] = {
 WARM_MU_INIT = 1e-4
 #: [rad/s] band of the roll and yaw rates the vanes may let the OCP pick up (module docstring)
 LATERAL_RATE_BAND = 0.02
-#: [m/s] band of the side speed picked up relative to the banked plane flight (v = w tan phi)
-LATERAL_SPEED_BAND = 0.1
-#: [rad/s] band of the roll rate picked up, which is the bank's rate (the lift has p = 0: with
-#: the hubs on the body x axis, p moves no air at them; only the small rigid-body p q, p r
-#: couplings are left out)
-BANK_RATE_BAND = 0.1
-#: [rad] bound of the bank, and its scale in the NLP
-BANK_MAX = float(np.radians(20.0))
-BANK_SCALE = 0.05
 
 
 class TransitionOCP:
@@ -160,18 +140,14 @@ class TransitionOCP:
         Ts = opti.variable()
         T = Ts * self.T_guess
         dt = T / N
-        Phv = opti.variable(1, N + 1)           # bank at the nodes / BANK_SCALE, linear between
-        Ph = Phv * BANK_SCALE
         self.Xs, self.Us, self.Ts, self.stage_s = Xs, Us, Ts, [z for z, _ in stages]
         self.X, self.U, self.T, self.free_rows = X, U, T, free_rows
-        self.Phi, self.Phi_s = Ph, Phv
 
         # dynamics: Radau IIA collocation, K_j = x_k + dt sum_l A_jl f(K_l, u_k)
         Ks = [k for _, k in stages] + [X[:, 1:]]
         node = (self.dyn.node if p.hessian == "exact" or p.expand
                 else self.dyn.compiled_node()).map(ns * N)
-        Phs = [Ph[:, :N] + float(C[j]) * (Ph[:, 1:] - Ph[:, :N]) for j in range(ns)]
-        F, LAT, PW, PF, PA = node(ca.horzcat(*Ks), ca.repmat(U, 1, ns), ca.horzcat(*Phs))
+        F, LAT, PW, PF, PA = node(ca.horzcat(*Ks), ca.repmat(U, 1, ns))
         Fj = [F[:, j * N:(j + 1) * N] for j in range(ns)]
         Sc = ca.repmat(ca.DM(xs), 1, N)
         for j, Kj in enumerate(Ks):
@@ -185,19 +161,11 @@ class TransitionOCP:
         self.x0 = x0
         opti.subject_to(Xs[:, 0] == (x0 - xo) / xs)
 
-        # lateral-directional balance by the vanes and the bank (module docstring): the side
-        # speed, roll and yaw rates picked up relative to the banked plane flight stay in their
-        # bands; the bank follows the roll rate picked up; pointwise balance at the final node
-        self.phi0 = bank_angle(self.trim_start.state)
-        opti.subject_to(self.Phi_s[:, 0] == self.phi0 / BANK_SCALE)
-        opti.subject_to(opti.bounded(-BANK_MAX / BANK_SCALE, self.Phi_s, BANK_MAX / BANK_SCALE))
-        lat = [LAT[:, j * N:(j + 1) * N] for j in range(ns)]
-        inc = dt * sum(float(B[j]) * lat[j] for j in range(ns))
-        tp = ca.tan(Ph)
-        wt, qt = X[4, :] * tp, X[5, :] * tp
-        inc = ca.vertcat(inc[0, :] - (wt[:, 1:] - wt[:, :N]), inc[1, :],
-                         inc[2, :] + (qt[:, 1:] - qt[:, :N]))
-        self._lateral_states(inc, dt)
+        # lateral-directional balance by the vanes: the roll and yaw rates picked up, the
+        # running quadrature of dp/dt and dr/dt, stay within +/- LATERAL_RATE_BAND; pointwise
+        # balance at the final node
+        lat = [LAT[1:3, j * N:(j + 1) * N] for j in range(ns)]
+        self._lateral_rate_states(dt * sum(float(B[j]) * lat[j] for j in range(ns)))
         opti.subject_to(lat[-1][:, N - 1] == 0)
         # motor rate at each interval start, power at every collocation point
         rs = self.rate_scale
@@ -253,41 +221,32 @@ class TransitionOCP:
             J = (self.E + p.weight_time * T) / self.E_ref
         dU = Us[:, 1:] - Us[:, :-1]
         reg = p.weight_smooth * ca.sumsqr(dU) / N
-        if self.Ls is not None:   # and the bank's roll rate (unpenalised, the bank wandered:
-            # +/-0.6 deg over the N = 100 forward transition, whose open loop then drifted
-            # sideways 0.52 m/s against 0.5; penalised, 0.10 m/s)
-            reg = reg + p.weight_smooth * ca.sumsqr(self.Ls[1, :] / LATERAL_RATE_BAND) / N
         self.reg, self.J = reg, J
         opti.minimize(J + reg)
         self.set_solver()
         self.set_guess()
 
-    def _lateral_states(self, increments, dt):
-        """The side speed and the roll and yaw rates picked up, carried as states (3, N - 1)
-        at nodes 1..N-1: L_k = L_{k-1} + (the interval's increment: the Radau quadrature of
-        (dv/dt, dp/dt, dr/dt) less the change of the banked plane flight's (w tan phi, 0,
-        -q tan phi)), L_0 = 0 at the start trim, within +/- (LATERAL_SPEED_BAND,
-        LATERAL_RATE_BAND, LATERAL_RATE_BAND); the bank follows the roll rate picked up,
-        phi_{k+1} = phi_k + dt L_k (p, the rectangle rule; phi_1 = phi_0). One defect per
+    def _lateral_rate_states(self, increments):
+        """The roll and yaw rates picked up, carried as states (2, N - 1) at nodes 1..N-1:
+        L_k = L_{k-1} + dt sum_j b_j (dp/dt, dr/dt)(K_j), the Radau quadrature over interval
+        k (L_0 = 0 at the start trim), each within +/- LATERAL_RATE_BAND. One defect per
         interval (sparse; the running sum over all earlier intervals made ``jac_g`` dense:
-        532 ms per evaluation at N = 100). Unscaled, in m/s and rad/s like the sums they
-        replace (scaled by the band, the L-BFGS solve took 371 instead of 36 iterations at
-        N = 15). ``increments`` (3, N)."""
+        532 ms per evaluation at N = 100). Unscaled, in rad/s like the sum they replace (scaled
+        by the band, the L-BFGS solve took 371 instead of 36 iterations at N = 15).
+        ``increments`` (2, N): dt sum_j b_j lat_j."""
         N = self.problem.intervals
-        opti, Ph = self.opti, self.Phi
-        self.Ls = self.lateral_rates = self._lateral_guess = None
+        self.Ls = None
+        self.lateral_rates = None
+        self._lateral_guess = None
         if N < 2:
-            opti.subject_to(Ph[:, 1:] == Ph[:, :1])
             return
-        Ls = opti.variable(3, N - 1)
-        prev = ca.horzcat(ca.DM.zeros(3, 1), Ls[:, :-1])
+        opti, band = self.opti, LATERAL_RATE_BAND
+        Ls = opti.variable(2, N - 1)
+        prev = ca.horzcat(ca.DM.zeros(2, 1), Ls[:, :-1])
         opti.subject_to(ca.vec(Ls - prev - increments[:, :N - 1]) == 0)
-        band = ca.DM([LATERAL_SPEED_BAND, BANK_RATE_BAND, LATERAL_RATE_BAND])
-        opti.subject_to(opti.bounded(-ca.repmat(band, 1, N - 1), Ls, ca.repmat(band, 1, N - 1)))
-        p_nodes = ca.horzcat(ca.DM.zeros(1, 1), Ls[1, :])           # p at nodes 0..N-1
-        opti.subject_to((Ph[:, 1:] - Ph[:, :N] - dt * p_nodes) / BANK_SCALE == 0)
+        opti.subject_to(opti.bounded(-band, ca.vec(Ls), band))
         self.Ls = Ls
-        self.lateral_rates = Ls[1:3, :]       # (2, N - 1): roll, yaw rate after each interval
+        self.lateral_rates = Ls               # (2, N - 1): roll, yaw rate after each interval
         self._lateral_guess = ca.cumsum(increments[:, :N - 1], 1)
 
     def set_solver(self, warm: bool = False):
@@ -335,8 +294,6 @@ class TransitionOCP:
         X[5, [0, -1]] = 0.0
         U = at(Vm, ct)
         U[4] = p.tilt
-        self._bank_guess = np.interp(V, sp, [bank_angle(r.state) for r in sw])
-        self._bank_guess[0] = self.phi0
         return t, X, U, T
 
     def guess_from(self, res: TransitionResult):
@@ -349,7 +306,6 @@ class TransitionOCP:
         tm = 0.5 * (t[:-1] + t[1:])
         k = np.clip(np.searchsorted(res.t, tm, side="right") - 1, 0, res.intervals - 1)
         U = res.controls[k].T.copy()
-        self._bank_guess = np.interp(t, res.t, res.bank)
         return t, X, U, T
 
     def set_guess(self, guess=None):
@@ -364,7 +320,6 @@ class TransitionOCP:
             self.opti.set_initial(Ks, (Kj - xo[:, None]) / xs[:, None])
         self.opti.set_initial(self.Us, ((U - uo[:, None]) / us[:, None])[self.free_rows])
         self.opti.set_initial(self.Ts, T / self.T_guess)
-        self.opti.set_initial(self.Phi_s, self._bank_guess / BANK_SCALE)
         if self.Ls is not None:         # consistent with the guessed stages and controls
             self.opti.set_initial(self.Ls, self.opti.debug.value(self._lateral_guess,
                                                                  self.opti.initial()))
@@ -429,11 +384,10 @@ class TransitionOCP:
         U = np.asarray(val(self.U)).reshape(N_U, N)
         T = float(val(self.T))
         E = float(val(self.E))
-        bank = np.asarray(val(self.Phi)).ravel()
         Ue = np.hstack([U, U[:, -1:]])
-        P = np.asarray(self.dyn.node.map(N + 1)(X, Ue, bank[None, :])[2]).ravel()
+        P = np.asarray(self.dyn.node.map(N + 1)(X, Ue)[2]).ravel()
         obj = {"energy": E, "time": T, "mixed": E + p.weight_time * T}[p.objective]
-        xdot, lat, *_ = self.dyn.node(X[:, N], U[:, N - 1], bank[N])
+        xdot, lat, *_ = self.dyn.node(X[:, N], U[:, N - 1])
         xdot = np.asarray(xdot).ravel()
         lat = np.asarray(lat).ravel()
         fres = {"du_dt_m_s2": xdot[3], "dw_dt_m_s2": xdot[4], "dq_dt_rad_s2": xdot[5],
@@ -446,9 +400,8 @@ class TransitionOCP:
             solve_s=float(solve_s), build_s=float(getattr(self, "build_s", 0.0)),
             iterations=int(stats.get("iter_count", -1)), intervals=N, scheme=p.scheme,
             t=np.linspace(0.0, T, N + 1), states=X.T.copy(), controls=U.T.copy(),
-            states_full=lift_states(X.T, bank), bank=bank, power=P, problem=p,
-            trim_start=self.trim_start, trim_end=self.trim_end,
-            final_residual={k: float(v) for k, v in fres.items()},
+            states_full=lift_states(X.T), power=P, problem=p, trim_start=self.trim_start,
+            trim_end=self.trim_end, final_residual={k: float(v) for k, v in fres.items()},
             solver_timing=timing)
 
 
