@@ -114,8 +114,9 @@ def test_pitch_doublet_matches_simulate(shipped_model, aircraft, speed):
     response (`scripts/jsbsim_crosscheck.py` prints them; the open-loop vehicle diverges: at
     5 m/s roll reaches 74 deg at 5 s; from hover it drifts backwards and at 10 m/s it tumbles
     into rearward flight, through the mirrored lookup and its turned odd loads, the same in
-    both). At 10 m/s theta passes 89.4 deg at 4.2 s, where phi and psi alone are ill-defined
-    (their error there says nothing), so the attitude is compared as one rotation."""
+    both). At 10 m/s theta passed 89.4 deg at 4.2 s on the session-9 table, where phi and psi
+    alone are ill-defined (their error there says nothing), so the attitude is compared as one
+    rotation (session 10 table, scripts/jsbsim_crosscheck.py: worst 0.04 %, 0.12 %, 1.07 %)."""
     err = _doublet(shipped_model, aircraft, speed, 2.0)
     for k in ("p", "q", "r", "theta", "attitude"):
         assert err[k] < 0.02, (k, err)
