@@ -144,7 +144,8 @@ def plot_monte_carlo(rows: list[dict], path: Path, title: str) -> Path:
                 a.axvline(np.percentile(x[ok], p), color="k", ls="--", lw=0.8)
         a.set_xlabel(m)
         a.grid(alpha=0.3)
-    ax[0, 0].legend(fontsize=7)
+    if ax[0, 0].get_legend_handles_labels()[0]:        # no bars when no run departed
+        ax[0, 0].legend(fontsize=7)
     for a in ax.ravel()[len(names):]:
         a.set_visible(False)
     fig.suptitle(f"{title} ({int(dep.sum())} departed; dashed: p5, p50, p95)")
