@@ -258,7 +258,7 @@ def _monte_carlo(args) -> int:
     mc.check_size(sc, args.monte_carlo)
     setup = mc.FlightSetup(args.table or sc.table, args.vehicle, args.accept_table_mismatch,
                            air_density(args))
-    model = mc._model(setup)                  # bad table / vehicle: named before any run
+    model = mc.flight_model(setup)            # bad table / vehicle: named before any run
 
     def progress(done, n):
         print(f"\rmonte carlo: {done}/{n} runs", end="" if done < n else "\n", flush=True)

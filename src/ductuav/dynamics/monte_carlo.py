@@ -45,7 +45,8 @@ class FlightSetup:
 
 
 @functools.lru_cache(maxsize=2)
-def _model(setup: FlightSetup):
+def flight_model(setup: FlightSetup):
+    """The FlightModel of a setup, built once per process."""
     from .vehicle_model import load_flight_model
     return load_flight_model(setup.table, setup.vehicle,
                              accept_table_mismatch=setup.accept_table_mismatch, rho=setup.rho)
@@ -64,16 +65,9 @@ def draw(scenario, k: int, seed: int) -> tuple[dict, int | None]:
 def perturbed(scenario, pert: dict, gust: int | None):
     """The scenario of one run: ``pert`` added to the initial state, turbulence seed ``gust``."""
     ini = scenario.initial
-    if ini.mode == "trim":
-        p = dict(ini.perturbation)
-        for key, v in pert.items():
-            p[key] = p.get(key, 0.0) + v
-        ini = replace(ini, perturbation=p)
-    else:
-        e = dict(ini.explicit)
-        for key, v in pert.items():
-            e[key] = e.get(key, 0.0) + v
-        ini = replace(ini, explicit=e)
+    field = "perturbation" if ini.mode == "trim" else "explicit"
+    base = getattr(ini, field)
+    ini = replace(ini, **{field: {**base, **{k: base.get(k, 0.0) + v for k, v in pert.items()}}})
     turb = scenario.turbulence if gust is None else {**scenario.turbulence, "seed": gust}
     return replace(scenario, initial=ini, turbulence=turb)
 
@@ -82,7 +76,7 @@ def run_one(scenario, setup: FlightSetup, k: int, seed: int, jit: bool = True) -
     """Run k: its draw and its outcome metrics (a flat dict of numbers)."""
     from .scenario import run_scenario
     pert, gust = draw(scenario, k, seed)
-    res = run_scenario(perturbed(scenario, pert, gust), _model(setup), jit=jit)
+    res = run_scenario(perturbed(scenario, pert, gust), flight_model(setup), jit=jit)
     return {"run": k, **{f"d_{key}": v for key, v in pert.items()},
             "gust_seed": -1 if gust is None else gust, **metrics(res)}
 

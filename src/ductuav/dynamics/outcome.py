@@ -167,10 +167,8 @@ def _table_events(events, model, sim) -> None:
 
 
 def _velocity_n(x) -> np.ndarray:
-    import casadi as ca
-
-    from .rigid_body import dcm_from_quat
-    return np.asarray(dcm_from_quat(ca.DM(x[3:7]))) @ x[7:10]
+    from .rigid_body import dcm_of_state
+    return dcm_of_state(x) @ x[7:10]
 
 
 def _truncate(sim, n: int):

@@ -145,8 +145,12 @@ def kinetic_energy(x13, mass, inertia):
     return 0.5 * mass * x[7:10] @ x[7:10] + 0.5 * np.sum(np.asarray(inertia) * x[10:13] ** 2)
 
 
+def dcm_of_state(x) -> np.ndarray:
+    """C_bn (3, 3) of a state's quaternion x[3:7] (numpy)."""
+    return np.asarray(ca.DM(dcm_from_quat(ca.DM(np.asarray(x, float)[3:7]))))
+
+
 def angular_momentum_n(x13, inertia):
     """Angular momentum about the CG in NED axes, C_bn I w [N m s] (numpy)."""
     x = np.asarray(x13, float)
-    C = np.asarray(ca.DM(dcm_from_quat(ca.DM(x[3:7]))))
-    return C @ (np.asarray(inertia) * x[10:13])
+    return dcm_of_state(x) @ (np.asarray(inertia) * x[10:13])

@@ -209,14 +209,11 @@ def load_scenario(path) -> Scenario:
             optimise=ini.bool("optimise", False), perturbation=pert)
     else:
         ex = {}
-        for k in _EXPLICIT:
-            if ini.has(k):
-                lo, hi = (0.0, 1e5) if k.startswith("rpm") else (-1e6, 1e6)
-                v = ini.float(k, lo, hi)
-                base = (k if k.startswith("rpm") else k[:-4] if k.endswith("_m_s")
-                        else k.rsplit("_", 1)[0])
-                ex[base] = (np.radians(v) if k.endswith(("_deg", "_dps"))
-                            else v * RPM if k.startswith("rpm") else v)
+        for k in (k for k in _EXPLICIT if ini.has(k)):
+            if k.startswith("rpm"):
+                ex[k] = ini.float(k, 0.0, 1e5) * RPM
+            else:
+                ex[_state_name(k)] = _state_si(k, ini.float(k, -1e6, 1e6))
         if "rpm_front" not in ex or "rpm_aft" not in ex:
             raise ini.error("rpm_front", "and 'rpm_aft' are required in explicit mode")
         initial = InitialCondition("explicit", explicit=ex)
@@ -371,7 +368,7 @@ def initial_state(model, ini: InitialCondition):
 
 
 def _state_name(key: str) -> str:
-    """'u_m_s' -> 'u', 'q_dps' -> 'q', 'roll_deg' -> 'roll'."""
+    """'u_m_s' -> 'u', 'q_dps' -> 'q', 'roll_deg' -> 'roll', 'north_m' -> 'north'."""
     return key[:-4] if key.endswith("_m_s") else key.rsplit("_", 1)[0]
 
 
@@ -394,11 +391,8 @@ def _read_monte_carlo(ms) -> dict | None:
 
 def steady_wind_body(x, wind_n) -> np.ndarray:
     """The steady wind (3,) [m/s, NED] in the body axes of the state x."""
-    import casadi as ca
-
-    from .rigid_body import dcm_from_quat
-    C = np.asarray(ca.DM(dcm_from_quat(ca.DM(x[3:7]))))
-    return C.T @ np.asarray(wind_n, float)
+    from .rigid_body import dcm_of_state
+    return dcm_of_state(x).T @ np.asarray(wind_n, float)
 
 
 def run_scenario(scenario: Scenario | str | Path, model=None, *, table=None, jit: bool = False,

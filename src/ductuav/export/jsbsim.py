@@ -161,9 +161,8 @@ def hover_coefficients(table) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     likewise: the k-interpolant of the hover slopes and value that
     :class:`~ductuav.tables.interp.AeroTable` uses (the same B-spline), in the k basis."""
     a, b, _ = table.hover_slopes
-    c0 = table.data[0, int(np.argmin(np.abs(table.alpha))), :, :]
     inv = np.linalg.inv(spline_basis(table.k, table.k))
-    return inv @ a, inv @ b, inv @ c0
+    return inv @ a, inv @ b, inv @ table.hover_values
 
 
 def spline_error(table, n: int = 2000, seed: int = 0) -> float:

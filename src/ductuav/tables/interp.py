@@ -294,6 +294,12 @@ class AeroTable:
             rms[lk] = np.sqrt(np.mean((basis @ coef - S[:, lk, :]) ** 2, axis=0))
         return a, b, rms
 
+    @property
+    def hover_values(self) -> np.ndarray:
+        """(nk, nch): c_tab(0, 0, k) at the k nodes, the hover value of the rearward turn (the
+        mu_0 row, at the alpha node nearest 0, without a mu = 0 row)."""
+        return self.data[0, int(np.argmin(np.abs(self.alpha))), :, :]
+
     def _hover_slope_function(self, sel: tuple[int, ...]) -> ca.Function:
         """casadi Function k -> [a(k); b(k); c0(k)] (3 len(sel),), k clamped to the box: the
         hover slopes and the hover value c_tab(0, 0, k) (zeros and the mu_0 row without a
@@ -301,7 +307,7 @@ class AeroTable:
         a, b, _ = self.hover_slopes
         k = ca.MX.sym("k")
         kc = ca.fmin(ca.fmax(k, self.k[0]), self.k[-1])
-        c0 = self.data[0, int(np.argmin(np.abs(self.alpha))), :, :]
+        c0 = self.hover_values
         vals = np.concatenate([a[:, list(sel)], b[:, list(sel)], c0[:, list(sel)]], axis=1)
         ip = ca.interpolant("hover", "bspline", [self.k], vals.ravel(order="C"),
                             {"degree": [_degree(self.k.size)]})
