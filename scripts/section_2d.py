@@ -42,7 +42,10 @@ CHORD, THICK = 0.10, 0.024
 
 class Section:
     """2-D wall section |z| <= t/2, x in [x0, x0 + c], unbounded in y; the leading-edge
-    corners rounded to ``r_le``, the trailing-edge ones to ``r_te`` [m] (each <= t/2)."""
+    corners rounded to ``r_le``, the trailing-edge ones to ``r_te`` [m] (each <= t/2).
+
+    The stream of :func:`section_case` moves toward -x (``freestream_b`` at small
+    incidence), so the leading edge is the high-x end (x0 + c) and the trailing edge x0."""
 
     part_names = ("front_half", "rear_half")     # split at mid-chord: nose vs base drag
 
@@ -54,14 +57,14 @@ class Section:
         p = np.asarray(p, dtype=float)
         x, z = p[..., 0], p[..., 2]
         xm = self.x0 + 0.5 * self.c
-        r = np.where(x < xm, self.r_le, self.r_te)
+        r = np.where(x >= xm, self.r_le, self.r_te)      # the nose upstream, at high x
         qx = np.abs(x - xm) - (0.5 * self.c - r)
         qz = np.abs(z) - (0.5 * self.t - r)
         return (np.hypot(np.maximum(qx, 0.0), np.maximum(qz, 0.0))
                 + np.minimum(np.maximum(qx, qz), 0.0) - r)
 
     def part_index(self, p):
-        return (np.asarray(p)[..., 0] >= self.x0 + 0.5 * self.c).astype(np.int8)
+        return (np.asarray(p)[..., 0] < self.x0 + 0.5 * self.c).astype(np.int8)
 
     def check_inside(self, grid):
         """The section spans the box in y."""

@@ -371,6 +371,15 @@ def dot(a, b):
 
 
 @njit(cache=True)
+def dot_flat(a, b):
+    """sum(a * b) of two 1-D arrays, serial (no BLAS threads: they stall on a busy machine)."""
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i] * b[i]
+    return s
+
+
+@njit(cache=True)
 def spalding_utau2(U, y, nu, kappa, B):
     """u_tau^2 [m^2/s^2] of Spalding's law of the wall for the speed U >= 0 at distance y:
     y+ = u+ + exp(-kappa B) (exp(kappa u+) - 1 - kappa u+ - (kappa u+)^2/2 - (kappa u+)^3/6),
