@@ -267,6 +267,24 @@ def divergence(u, v, w, h, ng, out):
 
 
 @njit(cache=True, parallel=True)
+def divergence_open(u, v, w, au, av, aw, h, ng, out):
+    """out[i,j,k] = sum of the open face fractions times the outward face velocities over h
+    (cut cells: ``au``, ``av``, ``aw`` the apertures, interior face shapes)."""
+    nx, ny, nz = out.shape
+    ih = 1.0 / h
+    for i in prange(nx):
+        I = i + ng
+        for j in range(ny):
+            J = j + ng
+            for k in range(nz):
+                K = k + ng
+                out[i, j, k] = (au[i + 1, j, k] * u[I + 1, J, K] - au[i, j, k] * u[I, J, K]
+                                + av[i, j + 1, k] * v[I, J + 1, K] - av[i, j, k] * v[I, J, K]
+                                + aw[i, j, k + 1] * w[I, J, K + 1] - aw[i, j, k] * w[I, J, K]
+                                ) * ih
+
+
+@njit(cache=True, parallel=True)
 def project(u, v, w, p, phi, c, gs, bu, bv, bw, ng):
     """u -= c grad(phi) on the open interior faces, p += phi; c = dt / (rho h).
 

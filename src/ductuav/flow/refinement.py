@@ -162,6 +162,8 @@ class RefinedFlowSolver(FlowSolver):
     of the fine one); ``levels`` holds the fine grids."""
 
     def __init__(self, grid, geometry, V_inf_b, patches, *args, tol: float = 1e-4, **kw):
+        if kw.get("cut_cells"):
+            raise ConfigError("RefinedFlowSolver: cut_cells is not supported with patches yet")
         super().__init__(grid, geometry, V_inf_b, *args, **kw)
         if not patches:
             raise ConfigError("RefinedFlowSolver: give at least one Patch")

@@ -42,7 +42,16 @@ from . import kernels
 from .boundary import OpenBoundary
 from .grid import NG, Grid, cell_centred
 from .poisson import PoissonBlocked, PoissonFFT
-from .walls import B_LOG, KAPPA, WALL_MODELS, blocked_faces, solid_cells, wall_links
+from .walls import (
+    B_LOG,
+    KAPPA,
+    WALL_MODELS,
+    apertures,
+    blocked_faces,
+    cut_face_list,
+    solid_cells,
+    wall_links,
+)
 
 #: flow-solver threads for a single case: two, or the machine's cores when fewer
 DEFAULT_THREADS = min(2, os.cpu_count() or 1)
@@ -82,12 +91,16 @@ class FlowSolver:
     dt_max : largest time step [s] (default cfl h / 0.5 m/s)
     walls : per axis, slip walls on both faces instead of open ones (a tunnel: (False, True,
         True)); see :mod:`boundary`
+    cut_cells : face apertures (:func:`walls.apertures`) in the continuity and pressure
+        equations where a thick wall's surface cuts a face, and the pressure on the faces'
+        solid parts in the loads; the momentum stencils still see the staircase (an
+        experiment: ``docs/flow_walls.md`` item 7)
     """
 
     def __init__(self, grid: Grid, geometry, V_inf_b, rho: float = RHO, nu: float = NU,
                  cs: float = 0.17, cfl: float = 0.4, threads: int = 1, u_limit: float = 300.0,
                  dt_max: float | None = None, walls=(False, False, False),
-                 wall: str = "log-law"):
+                 wall: str = "log-law", cut_cells: bool = False):
         if not isinstance(grid, Grid):
             raise ConfigError("FlowSolver: grid must be a ductuav.flow.Grid")
         V = np.asarray(V_inf_b, dtype=float)
@@ -127,6 +140,8 @@ class FlowSolver:
         self._div = np.zeros(grid.shape)
 
         # solid
+        self.cut_cells = bool(cut_cells) and geometry is not None
+        self.aperture = None
         if geometry is None:
             self.part_names = ("body",)
             self.chi = tuple(np.zeros(grid.face_shape(c)) for c in range(3))
@@ -135,6 +150,10 @@ class FlowSolver:
             geometry.check_inside(grid)
             self.part_names = tuple(geometry.part_names)
             self.chi = blocked_faces(geometry, grid)
+            if cut_cells:
+                self.aperture = apertures(geometry, grid, self.chi)
+                self.chi = tuple(np.ascontiguousarray((a <= 0.0).astype(float))
+                                 for a in self.aperture)
             self.labels = tuple(np.ascontiguousarray(geometry.part_index(grid.points(c)))
                                 for c in range(3))
         self._nparts = len(self.part_names)
@@ -152,8 +171,10 @@ class FlowSolver:
         fft = PoissonFFT(grid.shape, grid.h, bc=self.bc.poisson_bc, workers=threads)
         self.solid = solid_cells(self.chi)
         self._phi = np.zeros(grid.shape)
-        self.poisson = (PoissonBlocked(fft, self.chi, self._gs, self.solid)
-                        if any(c.any() for c in self.chi) else fft)
+        closed = (tuple(1.0 - a for a in self.aperture) if self.cut_cells else self.chi)
+        self.poisson = (PoissonBlocked(fft, closed, self._gs, self.solid)
+                        if any(c.any() for c in closed) else fft)
+        self._cut_faces = cut_face_list(self.aperture, grid, geometry) if self.cut_cells else []
         self._lo = np.asarray(grid.lo, dtype=float)
 
         self.t = 0.0
@@ -249,7 +270,12 @@ class FlowSolver:
                                lk["y"], lk["pos"], lk["lab"], self._wall_model, self.nu0, KAPPA,
                                B_LOG, dt, g.h, self.rho, self._loads[c])
         self.bc.fix_normal(self._u2, self._v2, self._w2)
-        kernels.divergence(self._u2, self._v2, self._w2, g.h, NG, self._div)
+        cut = self._cut_face_loads() * dt
+        if self.cut_cells:
+            kernels.divergence_open(self._u2, self._v2, self._w2, *self.aperture, g.h, NG,
+                                    self._div)
+        else:
+            kernels.divergence(self._u2, self._v2, self._w2, g.h, NG, self._div)
         self._div *= self.rho / dt
         if isinstance(self.poisson, PoissonBlocked):    # warm start: the last increment
             phi = self._phi = self.poisson.solve(self._div, self._phi)
@@ -262,7 +288,8 @@ class FlowSolver:
         self.w, self._w2 = self._w2, self.w
         self._refresh_boundaries()
 
-        imp = self._loads[0].sum(axis=0) + self._loads[1].sum(axis=0) + self._loads[2].sum(axis=0)
+        imp = (self._loads[0].sum(axis=0) + self._loads[1].sum(axis=0)
+               + self._loads[2].sum(axis=0) + cut)
         self.last_loads = imp / dt
         self._imp += imp
         self._imp_applied += self._F_applied * dt
@@ -273,6 +300,21 @@ class FlowSolver:
         self._speed = kernels.max_abs_sum(self.u, self.v, self.w, NG)
         self._check("in the step")
         return dt
+
+    def _cut_face_loads(self) -> np.ndarray:
+        """(parts, 6) force and moment of the pressure p^n on the solid parts of the cut faces
+        (cut cells), (p_low - p_high) (1 - aperture) h^2 along each face's axis."""
+        out = np.zeros((self._nparts, 6))
+        flat = self.grid.interior(self.p).reshape(-1) if self._cut_faces else None
+        for c, cf in enumerate(self._cut_faces):
+            F = np.zeros((len(cf["w"]), 3))
+            F[:, c] = (flat[cf["lo"]] - flat[cf["hi"]]) * cf["w"]
+            M = np.cross(cf["pos"], F)
+            for part in range(self._nparts):
+                m = cf["lab"] == part
+                out[part, 0:3] += F[m].sum(axis=0)
+                out[part, 3:6] += M[m].sum(axis=0)
+        return out
 
     def advance(self, n_steps: int, dt: float | None = None) -> StepStats:
         """``n_steps`` steps; returns a :class:`StepStats` whose ``loads`` are the part loads

@@ -109,3 +109,72 @@ def wall_links(blocked, grid, geometry, wall: float | None = None):
                     "pos": np.ascontiguousarray(np.concatenate(rows["pos"]))})
         out[-1]["lab"] = np.ascontiguousarray(geometry.part_index(out[-1]["pos"]), np.int64)
     return out
+
+
+#: apertures below this open fraction are closed (a sliver of a face carries no flux)
+APERTURE_MIN = 0.02
+
+
+def apertures(geometry, grid, blocked, n_sub: int = 8) -> tuple[np.ndarray, ...]:
+    """Open fractions of the u, v, w faces (interior shapes, 0 .. 1) for cut cells.
+
+    A face that one of its two cell centres sees inside the solid and the other outside (the
+    surface of a thick wall crosses its stencil) gets the open fraction of its area, sampled at
+    ``n_sub`` x ``n_sub`` points; so does an open face that the surface clips. A face blocked
+    with both centres outside the solid (a wall thinner than the stencil: a baffle) or both
+    inside stays closed, and a geometry whose thinnest wall ``t`` is under two cells keeps its
+    staircase (a wall through a cell centre would otherwise open that cell to both sides),
+    so thin walls keep sealing; a sample on the surface counts as solid, and fractions under
+    :data:`APERTURE_MIN` close. Elsewhere 1 - ``blocked``."""
+    h = grid.h
+    if float(geometry.t) < 2.0 * h:
+        return tuple(np.ascontiguousarray(1.0 - np.asarray(b, float)) for b in blocked)
+    sub = (np.arange(n_sub) + 0.5) / n_sub - 0.5
+    out = []
+    for c in range(3):
+        b = np.asarray(blocked[c]) > 0.5
+        pts = grid.points(c)
+        alpha = 1.0 - b.astype(float)
+        near = np.argwhere(np.abs(geometry.sdf(pts)) < 0.75 * h)
+        p = pts[tuple(near.T)]
+        lo, hi = p.copy(), p.copy()
+        lo[:, c] -= 0.5 * h
+        hi[:, c] += 0.5 * h
+        inside_lo, inside_hi = geometry.sdf(lo) < 0.0, geometry.sdf(hi) < 0.0
+        crossing = inside_lo != inside_hi
+        cut = crossing | ~b[tuple(near.T)]
+        a1, a2 = [a for a in range(3) if a != c]
+        frac = np.zeros(len(p))
+        for s1 in sub:
+            for s2 in sub:
+                q = p.copy()
+                q[:, a1] += s1 * h
+                q[:, a2] += s2 * h
+                frac += geometry.sdf(q) > 1e-12
+        frac /= n_sub * n_sub
+        frac[frac < APERTURE_MIN] = 0.0
+        idx = tuple(near[cut].T)
+        alpha[idx] = frac[cut]
+        out.append(np.ascontiguousarray(alpha))
+    return tuple(out)
+
+
+def cut_face_list(aperture, grid, geometry) -> list[dict]:
+    """Per axis, the interior cut faces (0 < aperture < 1): the flat indices of the cells
+    below (``lo``) and above (``hi``) each along its axis, the solid area ``w`` = (1 -
+    aperture) h^2 [m^2], the face centres ``pos`` [m] and their part indices ``lab``."""
+    out = []
+    for c in range(3):
+        a = aperture[c]
+        idx = np.argwhere((a > 0.0) & (a < 1.0))
+        idx = idx[(idx[:, c] > 0) & (idx[:, c] < grid.shape[c])]
+        below = idx.copy()
+        below[:, c] -= 1
+        pos = grid.points(c)[tuple(idx.T)]
+        out.append({"lo": np.ravel_multi_index(tuple(below.T), grid.shape),
+                    "hi": np.ravel_multi_index(tuple(idx.T), grid.shape),
+                    "w": (1.0 - a[tuple(idx.T)]) * grid.h ** 2, "pos": pos,
+                    "lab": np.asarray(geometry.part_index(pos)).astype(np.int64)})
+    return out
+
+
