@@ -32,9 +32,10 @@ import time
 import numpy as np
 
 from ductuav.air import NU, RHO
-from ductuav.canonical.flow_cases import V, settled_force
+from ductuav.canonical.flow_cases import V
 from ductuav.coupling.result import lift_drag
 from ductuav.flow import FlowSolver, Grid, freestream_b
+from ductuav.flow.walls import WALL_MODELS
 from ductuav.io import write_text_atomic
 
 CHORD, THICK = 0.10, 0.024
@@ -70,19 +71,49 @@ class Section:
         """The section spans the box in y."""
 
 
-def section_case(inc_deg: float, h: float, r_le: float, r_te: float, threads: int = 1) -> dict:
-    """C_l and C_d (on the chord) of the section in the stream at ``inc_deg`` [deg]."""
+class Ellipse(Section):
+    """2-D ellipse of chord ``chord`` and thickness ``t`` centred at the origin, unbounded in
+    y: a smooth forebody whose attached potential flow gives its upstream half a slight
+    thrust (C_d -0.023 on the chord at t/c 0.24), the staircase's test. The SDF is the
+    scaled-circle bound (never above the true distance)."""
+
+    def __init__(self, chord: float, t: float):
+        super().__init__(chord, t, 0.0, 0.0)
+        self.a, self.b = 0.5 * chord, 0.5 * t
+
+    def sdf(self, p):
+        p = np.asarray(p, dtype=float)
+        return (np.hypot(p[..., 0] / self.a, p[..., 2] / self.b) - 1.0) * self.b
+
+
+def section_case(inc_deg: float, h: float, r_le: float, r_te: float, threads: int = 1,
+                 shape: str = "section", wall: str = "log-law", cs: float = 0.17,
+                 cut_cells: bool = False) -> dict:
+    """C_l and C_d (on the chord) of the section (or ``shape`` "ellipse") in the stream at
+    ``inc_deg`` [deg], the drag split at mid-chord, and the drag from the wake's momentum
+    balance (``FlowSolver.box_flux`` around the shape, averaged over the same window)."""
     a = math.radians(inc_deg)
     g = Grid(h, [-0.3 + 1e-4, -2 * h, -0.3 + 1e-4], (round(0.9 / h), 4, round(0.6 / h)))
-    s = FlowSolver(g, Section(CHORD, THICK, r_le, r_te), freestream_b(V, a),
-                   walls=(False, True, False), threads=threads)
+    geo = Ellipse(CHORD, THICK) if shape == "ellipse" else Section(CHORD, THICK, r_le, r_te)
+    s = FlowSolver(g, geo, freestream_b(V, a), walls=(False, True, False), threads=threads,
+                   wall=wall, cs=cs, cut_cells=cut_cells)
     t0 = time.perf_counter()
-    lift, drag = lift_drag(settled_force(s), a)
+    T = s.flow_through_time()
+    s.run_for(2.0 * T)
+    s.reset_loads()
+    flux, n, t_start = np.zeros(3), 0, s.t
+    while s.t - t_start < 0.5 * T:
+        s.step()
+        flux += s.box_flux([-0.2, -h, -0.15], [0.15, h, 0.15])
+        n += 1
+    lift, drag = lift_drag(s.total_load().force, a)
     rear = lift_drag(s.part_loads()["rear_half"].force, a)[1]
     qs = 0.5 * RHO * V * V * CHORD * 4 * h
-    return {"h_mm": 1e3 * h, "inc_deg": inc_deg, "Cl": lift / qs, "Cd": drag / qs,
-            "Cd_front": (drag - rear) / qs, "Cd_rear": rear / qs, "cells": g.ncells,
-            "steps": s.nstep, "wall_s": time.perf_counter() - t0}
+    box_drag = lift_drag(-flux / n, a)[1] * 2.0      # the box spans 2 of the 4 cells in y
+    return {"h_mm": 1e3 * h, "inc_deg": inc_deg, "shape": shape, "wall": wall, "cs": cs,
+            "cut_cells": cut_cells, "Cl": lift / qs, "Cd": drag / qs,
+            "Cd_front": (drag - rear) / qs, "Cd_rear": rear / qs, "Cd_box": box_drag / qs,
+            "cells": g.ncells, "steps": s.nstep, "wall_s": time.perf_counter() - t0}
 
 
 def textbook_cd_band() -> tuple[float, float]:
@@ -100,6 +131,10 @@ def main(argv=None) -> int:
     ap.add_argument("--lip-mm", type=float, default=12.0, help="leading-edge radius [mm]")
     ap.add_argument("--exit-mm", type=float, default=0.0, help="trailing-edge radius [mm]")
     ap.add_argument("--threads", type=int, default=1, help="flow-solver threads")
+    ap.add_argument("--shape", choices=("section", "ellipse"), default="section")
+    ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
+    ap.add_argument("--cs", type=float, default=0.17, help="Smagorinsky constant (> 0)")
+    ap.add_argument("--cut-cells", action="store_true", help="face apertures (an experiment)")
     ap.add_argument("--json", help="write the rows to this JSON file")
     args = ap.parse_args(argv)
     lo, hi = textbook_cd_band()
@@ -109,16 +144,16 @@ def main(argv=None) -> int:
     for inc in args.inc:
         for h_mm in args.h_mm:
             r = section_case(inc, 1e-3 * h_mm, 1e-3 * args.lip_mm, 1e-3 * args.exit_mm,
-                             args.threads)
+                             args.threads, args.shape, args.wall, args.cs, args.cut_cells)
             rows.append(r)
-            print(f"inc {inc:4.1f} deg  h {h_mm:5.1f} mm  C_l {r['Cl']:+.3f}  C_d "
+            print(f"{args.shape} inc {inc:4.1f} deg  h {h_mm:5.1f} mm  C_l {r['Cl']:+.3f}  C_d "
                   f"{r['Cd']:.3f} (front half {r['Cd_front']:+.3f}, rear half "
-                  f"{r['Cd_rear']:+.3f})  ({r['cells']} cells, {r['steps']} steps, "
-                  f"{r['wall_s']:.0f} s)", flush=True)
+                  f"{r['Cd_rear']:+.3f}; wake balance {r['Cd_box']:.3f})  ({r['cells']} "
+                  f"cells, {r['steps']} steps, {r['wall_s']:.0f} s)", flush=True)
     if args.json:
         write_text_atomic(args.json, json.dumps(
-            {"lip_mm": args.lip_mm, "exit_mm": args.exit_mm, "textbook_cd_0deg": [lo, hi],
-             "rows": rows}, indent=1))
+            {"shape": args.shape, "lip_mm": args.lip_mm, "exit_mm": args.exit_mm,
+             "textbook_cd_0deg": [lo, hi], "rows": rows}, indent=1))
     return 0
 
 
