@@ -92,6 +92,8 @@ def main(argv=None):
     ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
     ap.add_argument("--threads", type=int, default=DEFAULT_THREADS)
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--wall-ghosts", action="store_true",
+                    help="slip-wall ghosts in the advection stencils (FlowSolver(wall_ghosts=))")
     args = ap.parse_args(argv)
     names = list(CASES) if "all" in args.cases else args.cases
     hs = [h / 1000.0 for h in args.h_mm]
@@ -101,12 +103,14 @@ def main(argv=None):
     for name in names:
         t, inc = CASES[name]
         for h in hs:
-            key = f"{name}@{h * 1e3:.0f}mm/{args.wall}"
+            key = f"{name}@{h * 1e3:.0f}mm/{args.wall}" + ("/ghosts" if args.wall_ghosts else "")
             if key not in done:
                 t0 = time.perf_counter()
-                r = (plate_case(inc, h, args.wall, args.threads) if name == "plate-5"
-                     else ring_case(t, inc, h, args.wall, args.threads,
-                                    exit_radius=0.0 if "sharp" in name else None))
+                r = (plate_case(inc, h, args.wall, args.threads, wall_ghosts=args.wall_ghosts)
+                     if name == "plate-5" else
+                     ring_case(t, inc, h, args.wall, args.threads,
+                               exit_radius=0.0 if "sharp" in name else None,
+                               wall_ghosts=args.wall_ghosts))
                 r["wall_s"] = time.perf_counter() - t0
                 done[key] = r
                 if args.json:

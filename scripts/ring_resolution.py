@@ -65,7 +65,7 @@ def lip_patch(geo, ratio: int) -> Patch:
 
 
 def ring_drag(h: float, box: float, threads: int, wall: str = "log-law",
-              patch_ratio: int = 0) -> dict:
+              patch_ratio: int = 0, wall_ghosts: bool = False) -> dict:
     """C_D (on D c) of the sharp-exit ring in axial flow, split front / rear, and the bore's
     mass-flow ratio; ``patch_ratio`` > 0 refines the lips (:func:`lip_patch`)."""
     geo = SplitRing(ring(D, C, T, LIP, 0.0))
@@ -77,7 +77,8 @@ def ring_drag(h: float, box: float, threads: int, wall: str = "log-law",
         s = RefinedFlowSolver(g, geo, freestream_b(V, aoa), [lip_patch(geo.geo, patch_ratio)],
                               threads=threads, wall=wall)
     else:
-        s = FlowSolver(g, geo, freestream_b(V, aoa), threads=threads, wall=wall)
+        s = FlowSolver(g, geo, freestream_b(V, aoa), threads=threads, wall=wall,
+                       wall_ghosts=wall_ghosts)
     t0 = time.perf_counter()
     drag = lift_drag(settled_force(s), aoa)[1]
     rear = lift_drag(s.part_loads()["rear_half"].force, aoa)[1]
@@ -88,6 +89,7 @@ def ring_drag(h: float, box: float, threads: int, wall: str = "log-law",
     mdot = RHO * float(w[:, :, k][np.hypot(X, Y) < geo.geo.Ri + 0.5 * T].sum()) * h * h
     q = 0.5 * RHO * V * V * D * C
     return {"h_mm": 1e3 * h, "box_D": box, "wall": wall, "patch_ratio": patch_ratio,
+            "wall_ghosts": wall_ghosts,
             "CD": drag / q, "CD_front": (drag - rear) / q, "CD_rear": rear / q,
             "mdot_ratio": mdot / (RHO * V * math.pi * geo.geo.Ri ** 2),
             "cells": g.ncells + sum(lv.grid.ncells for lv in getattr(s, "levels", [])),
@@ -100,6 +102,7 @@ def main(argv=None) -> int:
     ap.add_argument("--box", type=float, default=2.4, help="box width [ring diameters]")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
+    ap.add_argument("--wall-ghosts", action="store_true", help="FlowSolver(wall_ghosts=True)")
     ap.add_argument("--patch-ratio", type=int, default=0,
                     help="refine the lips by this ratio (0: a uniform grid)")
     ap.add_argument("--json", type=Path)
@@ -107,10 +110,11 @@ def main(argv=None) -> int:
     done = json.loads(args.json.read_text()) if args.json and args.json.exists() else {}
     for h_mm in args.h_mm:
         key = f"{h_mm:g}mm/box{args.box:g}/{args.wall}" + (
-            f"/lips-x{args.patch_ratio}" if args.patch_ratio else "")
+            f"/lips-x{args.patch_ratio}" if args.patch_ratio else "") + (
+            "/ghosts" if args.wall_ghosts else "")
         if key not in done:
             done[key] = ring_drag(1e-3 * h_mm, args.box, args.threads, args.wall,
-                                  args.patch_ratio)
+                                  args.patch_ratio, args.wall_ghosts)
             if args.json:
                 write_text_atomic(args.json, json.dumps(done, indent=1))
         r = done[key]

@@ -88,7 +88,7 @@ class Ellipse(Section):
 
 def section_case(inc_deg: float, h: float, r_le: float, r_te: float, threads: int = 1,
                  shape: str = "section", wall: str = "log-law", cs: float = 0.17,
-                 cut_cells: bool = False) -> dict:
+                 cut_cells: bool = False, wall_ghosts: bool = False) -> dict:
     """C_l and C_d (on the chord) of the section (or ``shape`` "ellipse") in the stream at
     ``inc_deg`` [deg], the drag split at mid-chord, and the drag from the wake's momentum
     balance (``FlowSolver.box_flux`` around the shape, averaged over the same window)."""
@@ -96,7 +96,7 @@ def section_case(inc_deg: float, h: float, r_le: float, r_te: float, threads: in
     g = Grid(h, [-0.3 + 1e-4, -2 * h, -0.3 + 1e-4], (round(0.9 / h), 4, round(0.6 / h)))
     geo = Ellipse(CHORD, THICK) if shape == "ellipse" else Section(CHORD, THICK, r_le, r_te)
     s = FlowSolver(g, geo, freestream_b(V, a), walls=(False, True, False), threads=threads,
-                   wall=wall, cs=cs, cut_cells=cut_cells)
+                   wall=wall, cs=cs, cut_cells=cut_cells, wall_ghosts=wall_ghosts)
     t0 = time.perf_counter()
     T = s.flow_through_time()
     s.run_for(2.0 * T)
@@ -111,7 +111,7 @@ def section_case(inc_deg: float, h: float, r_le: float, r_te: float, threads: in
     qs = 0.5 * RHO * V * V * CHORD * 4 * h
     box_drag = lift_drag(-flux / n, a)[1] * 2.0      # the box spans 2 of the 4 cells in y
     return {"h_mm": 1e3 * h, "inc_deg": inc_deg, "shape": shape, "wall": wall, "cs": cs,
-            "cut_cells": cut_cells, "Cl": lift / qs, "Cd": drag / qs,
+            "cut_cells": cut_cells, "wall_ghosts": wall_ghosts, "Cl": lift / qs, "Cd": drag / qs,
             "Cd_front": (drag - rear) / qs, "Cd_rear": rear / qs, "Cd_box": box_drag / qs,
             "cells": g.ncells, "steps": s.nstep, "wall_s": time.perf_counter() - t0}
 
@@ -135,6 +135,8 @@ def main(argv=None) -> int:
     ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
     ap.add_argument("--cs", type=float, default=0.17, help="Smagorinsky constant (> 0)")
     ap.add_argument("--cut-cells", action="store_true", help="face apertures (an experiment)")
+    ap.add_argument("--wall-ghosts", action="store_true",
+                    help="slip-wall ghosts in the stencils (FlowSolver(wall_ghosts=True))")
     ap.add_argument("--json", help="write the rows to this JSON file")
     args = ap.parse_args(argv)
     lo, hi = textbook_cd_band()
@@ -144,7 +146,8 @@ def main(argv=None) -> int:
     for inc in args.inc:
         for h_mm in args.h_mm:
             r = section_case(inc, 1e-3 * h_mm, 1e-3 * args.lip_mm, 1e-3 * args.exit_mm,
-                             args.threads, args.shape, args.wall, args.cs, args.cut_cells)
+                             args.threads, args.shape, args.wall, args.cs, args.cut_cells,
+                             args.wall_ghosts)
             rows.append(r)
             print(f"{args.shape} inc {inc:4.1f} deg  h {h_mm:5.1f} mm  C_l {r['Cl']:+.3f}  C_d "
                   f"{r['Cd']:.3f} (front half {r['Cd_front']:+.3f}, rear half "

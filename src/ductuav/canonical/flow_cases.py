@@ -35,7 +35,7 @@ def settled_force(s) -> np.ndarray:
 
 
 def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10,
-              exit_radius=None):
+              exit_radius=None, wall_ghosts=False):
     """A bare ring (mid-wall diameter D, chord C, wall ``thickness`` [m], lips rounded to
     half of it up to 12 mm, the exit edge likewise unless ``exit_radius`` [m] is given) at
     ``inc_deg`` [deg] from axial flow, in a free box 3.8 D wide and 4.5 D high, on a grid of
@@ -46,7 +46,7 @@ def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10,
     g = Grid(h, lo, tuple(n))
     aoa = math.radians(inc_deg) - 0.5 * math.pi               # down the axis, tilted to -x
     Vb = freestream_b(V, aoa)
-    s = FlowSolver(g, geo, Vb, wall=wall, threads=threads)
+    s = FlowSolver(g, geo, Vb, wall=wall, threads=threads, wall_ghosts=wall_ghosts)
     lift, drag = lift_drag(settled_force(s), aoa)
     w = s.fields()[2]
     k = g.nearest_index(2, geo.z_top + 0.5 * C, staggered=True)
@@ -61,13 +61,14 @@ def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10,
             "CL": lift / (q * D * C), "cells": g.ncells, "steps": s.nstep}
 
 
-def plate_case(inc_deg, h, wall="log-law", threads=1, C=0.10):
+def plate_case(inc_deg, h, wall="log-law", threads=1, C=0.10, wall_ghosts=False):
     """The 2-D plate (chord C, 2 mm) between slip side walls 4 cells apart, in a box 0.9 x
     0.6 m, the stream at ``inc_deg`` [deg]: C_L, C_D (on C x the span)."""
     a = math.radians(inc_deg)
     g = Grid(h, [-0.3 + 1e-4, -2 * h, -0.3 + 1e-4], (round(0.9 / h), 4, round(0.6 / h)))
     s = FlowSolver(g, Plate(-0.5 * C, 0.5 * C, 0.002), freestream_b(V, a),
-                   walls=(False, True, False), wall=wall, threads=threads)
+                   walls=(False, True, False), wall=wall, threads=threads,
+                   wall_ghosts=wall_ghosts)
     lift, drag = lift_drag(settled_force(s), a)
     q, S = 0.5 * RHO * V * V, C * 4 * h
     return {"CL": lift / (q * S), "CD": drag / (q * S), "cells": g.ncells, "steps": s.nstep,

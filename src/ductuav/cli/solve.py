@@ -38,7 +38,8 @@ def cmd_solve(args) -> int:
     settings = CaseSettings.for_grid(args.grid, rotor_model=args.rotor_model,
                                      max_updates=args.max_updates,
                                      domain="tunnel" if args.tunnel else "free",
-                                     wall=args.wall or _wall_models()[0])
+                                     wall=args.wall or _wall_models()[0],
+                                     wall_ghosts=args.wall_ghosts)
     rpm_aft = args.rpm if args.rpm_aft is None else args.rpm_aft
 
     def progress(k, res):
@@ -75,6 +76,9 @@ def add_solve_parser(sub) -> None:
     sp.add_argument("--wall", type=lazy_choice(_wall_models), metavar="MODEL",
                     help="wall shear on the vehicle's surfaces: log-law (Spalding's law of "
                          "the wall, the default), no-slip or slip")
+    sp.add_argument("--wall-ghosts", action="store_true",
+                    help="slip-wall ghosts in the advection stencils (the near-wall flow does "
+                         "not stagnate on the staircase's steps; docs/flow_walls.md item 8)")
     ncpu = os.cpu_count() or 1
     sp.add_argument("--threads", type=int_in(1, ncpu),
                     help=f"flow-solver threads, 1-{ncpu} (default: min(2, {ncpu})); the "

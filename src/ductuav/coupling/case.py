@@ -56,6 +56,7 @@ class CaseSettings:
     geometry: str = "fuselage"          # "fuselage", "ducts" or "none"
     domain: str = "free"                # "free" (open box) or "tunnel" (Hammond test section)
     wall: str = "log-law"               # wall shear: "log-law", "no-slip" or "slip" (flow.walls)
+    wall_ghosts: bool = False           # slip-wall ghosts in the advection (docs/flow_walls.md 8)
 
     def __post_init__(self):
         if not 0.003 <= self.h <= 0.1:
@@ -68,6 +69,8 @@ class CaseSettings:
         if self.wall not in WALL_MODELS:
             raise ConfigError(f"CaseSettings.wall = {self.wall!r}: one of "
                               f"{', '.join(WALL_MODELS)}")
+        if not isinstance(self.wall_ghosts, bool):
+            raise ConfigError(f"CaseSettings.wall_ghosts = {self.wall_ghosts!r}: true or false")
         if self.domain not in ("free", "tunnel"):
             raise ConfigError(f"CaseSettings.domain = {self.domain!r}: 'free' or 'tunnel'")
         if self.update_interval < 1 or self.window < 2 or self.max_updates < self.min_updates:
@@ -151,7 +154,8 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
     V_inf_b = freestream_b(speed, aoa)
     solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel), threads=threads,
-                        wall=s.wall, **({} if smagorinsky is None else {"cs": smagorinsky}))
+                        wall=s.wall, wall_ghosts=s.wall_ghosts,
+                        **({} if smagorinsky is None else {"cs": smagorinsky}))
     if warm_state is not None:
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)

@@ -11,7 +11,9 @@ Momentum predictor for u (v, w by cyclic permutation), flux form on the u contro
     u  <- (1 - chi) u*                          chi = 1 on blocked faces (walls), else 0
 
 Advective flux at a control-volume face, advecting velocity ``a`` (average of the two
-neighbouring normal velocities), advected ``q`` MUSCL-reconstructed upwind with the van Leer
+neighbouring normal velocities, each times its face's open fraction ``ou``, ``ov``, ``ow``:
+padded, 0 on blocked faces, the aperture on cut ones, so a blocked face carries no mass
+whatever value it holds), advected ``q`` MUSCL-reconstructed upwind with the van Leer
 limiter (TVD, second order where smooth)::
 
       q_{-1}   q_0  |  q_{+1}   q_{+2}        a >= 0: q_f = q_0 + ab/(a+b)|_(d-, d+)
@@ -28,8 +30,11 @@ error vanishes with the time derivative. Smagorinsky eddy viscosity at cell cent
 (the viscous term uses div(nu grad u); the div(nu grad u^T) part is dropped, it vanishes for
 constant nu and is small against the numerical dissipation of the upwind scheme.)
 
-Body load bookkeeping: the momentum removed on the blocked faces in one step, rho chi u* dV, is
-summed per part (force and moment about the origin) into ``loads[i, part, 0:6]``; dividing by
+A blocked face may hold a *wall ghost* value (``FlowSolver(wall_ghosts=True)``: the mean of
+its open neighbours, a slip wall's reflection for the stencils of the faces around it); its
+own predictor then starts from it. Body load bookkeeping: the momentum the predictor gives a
+blocked face in one step, rho chi (u* - u) dV, is the momentum removed from the fluid, summed
+per part (force and moment about the origin) into ``loads[i, part, 0:6]``; dividing by
 dt gives the force of the fluid on the solid (exact momentum bookkeeping).
 """
 
@@ -96,7 +101,7 @@ def eddy_viscosity(u, v, w, nu, nu0, cs, h, ng):
 
 
 @njit(cache=True, parallel=True)
-def predict_u(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
+def predict_u(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads, ou, ov, ow):
     """Predictor + penalization of u on all interior faces (boundary faces included)."""
     nf = u.shape[0] - 2 * ng
     ny = u.shape[1] - 2 * ng
@@ -114,15 +119,17 @@ def predict_u(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
                 K = kk + ng
                 z = lo[2] + (kk + 0.5) * h
                 c = u[I, J, K]
-                fe = _flux(0.5 * (c + u[I + 1, J, K]), u[I - 1, J, K], c, u[I + 1, J, K], u[I + 2, J, K])  # noqa: E501
-                fw = _flux(0.5 * (u[I - 1, J, K] + c), u[I - 2, J, K], u[I - 1, J, K], c, u[I + 1, J, K])  # noqa: E501
-                fn = _flux(0.5 * (v[I - 1, J + 1, K] + v[I, J + 1, K]),
+                fe = _flux(0.5 * (ou[I, J, K] * c + ou[I + 1, J, K] * u[I + 1, J, K]),
+                           u[I - 1, J, K], c, u[I + 1, J, K], u[I + 2, J, K])
+                fw = _flux(0.5 * (ou[I - 1, J, K] * u[I - 1, J, K] + ou[I, J, K] * c),
+                           u[I - 2, J, K], u[I - 1, J, K], c, u[I + 1, J, K])
+                fn = _flux(0.5 * (ov[I - 1, J + 1, K] * v[I - 1, J + 1, K] + ov[I, J + 1, K] * v[I, J + 1, K]),  # noqa: E501
                            u[I, J - 1, K], c, u[I, J + 1, K], u[I, J + 2, K])
-                fs = _flux(0.5 * (v[I - 1, J, K] + v[I, J, K]),
+                fs = _flux(0.5 * (ov[I - 1, J, K] * v[I - 1, J, K] + ov[I, J, K] * v[I, J, K]),
                            u[I, J - 2, K], u[I, J - 1, K], c, u[I, J + 1, K])
-                ft = _flux(0.5 * (w[I - 1, J, K + 1] + w[I, J, K + 1]),
+                ft = _flux(0.5 * (ow[I - 1, J, K + 1] * w[I - 1, J, K + 1] + ow[I, J, K + 1] * w[I, J, K + 1]),  # noqa: E501
                            u[I, J, K - 1], c, u[I, J, K + 1], u[I, J, K + 2])
-                fb = _flux(0.5 * (w[I - 1, J, K] + w[I, J, K]),
+                fb = _flux(0.5 * (ow[I - 1, J, K] * w[I - 1, J, K] + ow[I, J, K] * w[I, J, K]),
                            u[I, J, K - 2], u[I, J, K - 1], c, u[I, J, K + 1])
                 n_e = nu[I, J, K]
                 n_w = nu[I - 1, J, K]
@@ -130,15 +137,25 @@ def predict_u(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
                 n_s = 0.25 * (nu[I - 1, J - 1, K] + nu[I, J - 1, K] + nu[I - 1, J, K] + nu[I, J, K])
                 n_t = 0.25 * (nu[I - 1, J, K] + nu[I, J, K] + nu[I - 1, J, K + 1] + nu[I, J, K + 1])
                 n_b = 0.25 * (nu[I - 1, J, K - 1] + nu[I, J, K - 1] + nu[I - 1, J, K] + nu[I, J, K])
-                visc = (n_e * (u[I + 1, J, K] - c) - n_w * (c - u[I - 1, J, K])
-                        + n_n * (u[I, J + 1, K] - c) - n_s * (c - u[I, J - 1, K])
-                        + n_t * (u[I, J, K + 1] - c) - n_b * (c - u[I, J, K - 1])) * ih2
+                # the viscous stencil sees a blocked neighbour as 0 (wall ghosts are the
+                # advection's; the wall model carries the shear)
+                qE = u[I + 1, J, K] if ou[I + 1, J, K] > 0.0 else 0.0
+                qW = u[I - 1, J, K] if ou[I - 1, J, K] > 0.0 else 0.0
+                qN = u[I, J + 1, K] if ou[I, J + 1, K] > 0.0 else 0.0
+                qS = u[I, J - 1, K] if ou[I, J - 1, K] > 0.0 else 0.0
+                qT = u[I, J, K + 1] if ou[I, J, K + 1] > 0.0 else 0.0
+                qB = u[I, J, K - 1] if ou[I, J, K - 1] > 0.0 else 0.0
+                visc = (n_e * (qE - c) - n_w * (c - qW) + n_n * (qN - c) - n_s * (c - qS)
+                        + n_t * (qT - c) - n_b * (c - qB)) * ih2
                 dpdx = (p[I, J, K] - p[I - 1, J, K]) * ih
                 us = c + dt * (visc - (fe - fw + fn - fs + ft - fb) * ih
                                + (f[ii, jj, kk] - dpdx) * irho)
                 ch = chi[ii, jj, kk]
                 if ch > 0.0:
-                    m = mdv * ch * us
+                    # its load: the viscous momentum the open neighbours gave it (as they
+                    # see it), not its exchange with the wall's other blocked faces
+                    vo = (n_e * qE + n_w * qW + n_n * qN + n_s * qS + n_t * qT + n_b * qB) * ih2
+                    m = mdv * ch * (us - c - dt * (visc - vo))
                     pt = lab[ii, jj, kk]
                     loads[ii, pt, 0] += m
                     loads[ii, pt, 4] += z * m
@@ -148,7 +165,7 @@ def predict_u(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
 
 
 @njit(cache=True, parallel=True)
-def predict_v(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
+def predict_v(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads, ou, ov, ow):
     """Predictor + penalization of v (cyclic permutation of :func:`predict_u`)."""
     nx = v.shape[0] - 2 * ng
     nf = v.shape[1] - 2 * ng
@@ -166,15 +183,17 @@ def predict_v(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
                 K = kk + ng
                 z = lo[2] + (kk + 0.5) * h
                 c = v[I, J, K]
-                fe = _flux(0.5 * (u[I + 1, J - 1, K] + u[I + 1, J, K]),
+                fe = _flux(0.5 * (ou[I + 1, J - 1, K] * u[I + 1, J - 1, K] + ou[I + 1, J, K] * u[I + 1, J, K]),  # noqa: E501
                            v[I - 1, J, K], c, v[I + 1, J, K], v[I + 2, J, K])
-                fw = _flux(0.5 * (u[I, J - 1, K] + u[I, J, K]),
+                fw = _flux(0.5 * (ou[I, J - 1, K] * u[I, J - 1, K] + ou[I, J, K] * u[I, J, K]),
                            v[I - 2, J, K], v[I - 1, J, K], c, v[I + 1, J, K])
-                fn = _flux(0.5 * (c + v[I, J + 1, K]), v[I, J - 1, K], c, v[I, J + 1, K], v[I, J + 2, K])  # noqa: E501
-                fs = _flux(0.5 * (v[I, J - 1, K] + c), v[I, J - 2, K], v[I, J - 1, K], c, v[I, J + 1, K])  # noqa: E501
-                ft = _flux(0.5 * (w[I, J - 1, K + 1] + w[I, J, K + 1]),
+                fn = _flux(0.5 * (ov[I, J, K] * c + ov[I, J + 1, K] * v[I, J + 1, K]),
+                           v[I, J - 1, K], c, v[I, J + 1, K], v[I, J + 2, K])
+                fs = _flux(0.5 * (ov[I, J - 1, K] * v[I, J - 1, K] + ov[I, J, K] * c),
+                           v[I, J - 2, K], v[I, J - 1, K], c, v[I, J + 1, K])
+                ft = _flux(0.5 * (ow[I, J - 1, K + 1] * w[I, J - 1, K + 1] + ow[I, J, K + 1] * w[I, J, K + 1]),  # noqa: E501
                            v[I, J, K - 1], c, v[I, J, K + 1], v[I, J, K + 2])
-                fb = _flux(0.5 * (w[I, J - 1, K] + w[I, J, K]),
+                fb = _flux(0.5 * (ow[I, J - 1, K] * w[I, J - 1, K] + ow[I, J, K] * w[I, J, K]),
                            v[I, J, K - 2], v[I, J, K - 1], c, v[I, J, K + 1])
                 n_n = nu[I, J, K]
                 n_s = nu[I, J - 1, K]
@@ -182,15 +201,25 @@ def predict_v(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
                 n_w = 0.25 * (nu[I - 1, J - 1, K] + nu[I - 1, J, K] + nu[I, J - 1, K] + nu[I, J, K])
                 n_t = 0.25 * (nu[I, J - 1, K] + nu[I, J, K] + nu[I, J - 1, K + 1] + nu[I, J, K + 1])
                 n_b = 0.25 * (nu[I, J - 1, K - 1] + nu[I, J, K - 1] + nu[I, J - 1, K] + nu[I, J, K])
-                visc = (n_e * (v[I + 1, J, K] - c) - n_w * (c - v[I - 1, J, K])
-                        + n_n * (v[I, J + 1, K] - c) - n_s * (c - v[I, J - 1, K])
-                        + n_t * (v[I, J, K + 1] - c) - n_b * (c - v[I, J, K - 1])) * ih2
+                # the viscous stencil sees a blocked neighbour as 0 (wall ghosts are the
+                # advection's; the wall model carries the shear)
+                qE = v[I + 1, J, K] if ov[I + 1, J, K] > 0.0 else 0.0
+                qW = v[I - 1, J, K] if ov[I - 1, J, K] > 0.0 else 0.0
+                qN = v[I, J + 1, K] if ov[I, J + 1, K] > 0.0 else 0.0
+                qS = v[I, J - 1, K] if ov[I, J - 1, K] > 0.0 else 0.0
+                qT = v[I, J, K + 1] if ov[I, J, K + 1] > 0.0 else 0.0
+                qB = v[I, J, K - 1] if ov[I, J, K - 1] > 0.0 else 0.0
+                visc = (n_e * (qE - c) - n_w * (c - qW) + n_n * (qN - c) - n_s * (c - qS)
+                        + n_t * (qT - c) - n_b * (c - qB)) * ih2
                 dpdy = (p[I, J, K] - p[I, J - 1, K]) * ih
                 vs = c + dt * (visc - (fe - fw + fn - fs + ft - fb) * ih
                                + (f[ii, jj, kk] - dpdy) * irho)
                 ch = chi[ii, jj, kk]
                 if ch > 0.0:
-                    m = mdv * ch * vs
+                    # its load: the viscous momentum the open neighbours gave it (as they
+                    # see it), not its exchange with the wall's other blocked faces
+                    vo = (n_e * qE + n_w * qW + n_n * qN + n_s * qS + n_t * qT + n_b * qB) * ih2
+                    m = mdv * ch * (vs - c - dt * (visc - vo))
                     pt = lab[ii, jj, kk]
                     loads[ii, pt, 1] += m
                     loads[ii, pt, 3] -= z * m
@@ -200,7 +229,7 @@ def predict_v(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
 
 
 @njit(cache=True, parallel=True)
-def predict_w(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
+def predict_w(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads, ou, ov, ow):
     """Predictor + penalization of w (cyclic permutation of :func:`predict_u`)."""
     nx = w.shape[0] - 2 * ng
     ny = w.shape[1] - 2 * ng
@@ -218,31 +247,43 @@ def predict_w(u, v, w, p, nu, f, chi, lab, dt, h, rho, lo, ng, out, loads):
             for kk in range(nf):
                 K = kk + ng
                 c = w[I, J, K]
-                fe = _flux(0.5 * (u[I + 1, J, K - 1] + u[I + 1, J, K]),
+                fe = _flux(0.5 * (ou[I + 1, J, K - 1] * u[I + 1, J, K - 1] + ou[I + 1, J, K] * u[I + 1, J, K]),  # noqa: E501
                            w[I - 1, J, K], c, w[I + 1, J, K], w[I + 2, J, K])
-                fw = _flux(0.5 * (u[I, J, K - 1] + u[I, J, K]),
+                fw = _flux(0.5 * (ou[I, J, K - 1] * u[I, J, K - 1] + ou[I, J, K] * u[I, J, K]),
                            w[I - 2, J, K], w[I - 1, J, K], c, w[I + 1, J, K])
-                fn = _flux(0.5 * (v[I, J + 1, K - 1] + v[I, J + 1, K]),
+                fn = _flux(0.5 * (ov[I, J + 1, K - 1] * v[I, J + 1, K - 1] + ov[I, J + 1, K] * v[I, J + 1, K]),  # noqa: E501
                            w[I, J - 1, K], c, w[I, J + 1, K], w[I, J + 2, K])
-                fs = _flux(0.5 * (v[I, J, K - 1] + v[I, J, K]),
+                fs = _flux(0.5 * (ov[I, J, K - 1] * v[I, J, K - 1] + ov[I, J, K] * v[I, J, K]),
                            w[I, J - 2, K], w[I, J - 1, K], c, w[I, J + 1, K])
-                ft = _flux(0.5 * (c + w[I, J, K + 1]), w[I, J, K - 1], c, w[I, J, K + 1], w[I, J, K + 2])  # noqa: E501
-                fb = _flux(0.5 * (w[I, J, K - 1] + c), w[I, J, K - 2], w[I, J, K - 1], c, w[I, J, K + 1])  # noqa: E501
+                ft = _flux(0.5 * (ow[I, J, K] * c + ow[I, J, K + 1] * w[I, J, K + 1]),
+                           w[I, J, K - 1], c, w[I, J, K + 1], w[I, J, K + 2])
+                fb = _flux(0.5 * (ow[I, J, K - 1] * w[I, J, K - 1] + ow[I, J, K] * c),
+                           w[I, J, K - 2], w[I, J, K - 1], c, w[I, J, K + 1])
                 n_t = nu[I, J, K]
                 n_b = nu[I, J, K - 1]
                 n_e = 0.25 * (nu[I, J, K - 1] + nu[I, J, K] + nu[I + 1, J, K - 1] + nu[I + 1, J, K])
                 n_w = 0.25 * (nu[I - 1, J, K - 1] + nu[I - 1, J, K] + nu[I, J, K - 1] + nu[I, J, K])
                 n_n = 0.25 * (nu[I, J, K - 1] + nu[I, J, K] + nu[I, J + 1, K - 1] + nu[I, J + 1, K])
                 n_s = 0.25 * (nu[I, J - 1, K - 1] + nu[I, J - 1, K] + nu[I, J, K - 1] + nu[I, J, K])
-                visc = (n_e * (w[I + 1, J, K] - c) - n_w * (c - w[I - 1, J, K])
-                        + n_n * (w[I, J + 1, K] - c) - n_s * (c - w[I, J - 1, K])
-                        + n_t * (w[I, J, K + 1] - c) - n_b * (c - w[I, J, K - 1])) * ih2
+                # the viscous stencil sees a blocked neighbour as 0 (wall ghosts are the
+                # advection's; the wall model carries the shear)
+                qE = w[I + 1, J, K] if ow[I + 1, J, K] > 0.0 else 0.0
+                qW = w[I - 1, J, K] if ow[I - 1, J, K] > 0.0 else 0.0
+                qN = w[I, J + 1, K] if ow[I, J + 1, K] > 0.0 else 0.0
+                qS = w[I, J - 1, K] if ow[I, J - 1, K] > 0.0 else 0.0
+                qT = w[I, J, K + 1] if ow[I, J, K + 1] > 0.0 else 0.0
+                qB = w[I, J, K - 1] if ow[I, J, K - 1] > 0.0 else 0.0
+                visc = (n_e * (qE - c) - n_w * (c - qW) + n_n * (qN - c) - n_s * (c - qS)
+                        + n_t * (qT - c) - n_b * (c - qB)) * ih2
                 dpdz = (p[I, J, K] - p[I, J, K - 1]) * ih
                 ws = c + dt * (visc - (fe - fw + fn - fs + ft - fb) * ih
                                + (f[ii, jj, kk] - dpdz) * irho)
                 ch = chi[ii, jj, kk]
                 if ch > 0.0:
-                    m = mdv * ch * ws
+                    # its load: the viscous momentum the open neighbours gave it (as they
+                    # see it), not its exchange with the wall's other blocked faces
+                    vo = (n_e * qE + n_w * qW + n_n * qN + n_s * qS + n_t * qT + n_b * qB) * ih2
+                    m = mdv * ch * (ws - c - dt * (visc - vo))
                     pt = lab[ii, jj, kk]
                     loads[ii, pt, 2] += m
                     loads[ii, pt, 3] += y * m
@@ -459,7 +500,8 @@ def wall_shear(vel, out, nu, comp, I, axis, side, nb_blocked, y, pos, lab, model
                 nsum += nu[j0, j1, j2]
         k0, k1, k2 = i0 + s * (a == 0), i1 + s * (a == 1), i2 + s * (a == 2)
         c = vel[i0, i1, i2]
-        old = 0.25 * nsum * (c - vel[k0, k1, k2]) / h     # nu du/dn toward the neighbour
+        nbv = 0.0 if nb_blocked[n] > 0.5 else vel[k0, k1, k2]   # as the predictor saw it
+        old = 0.25 * nsum * (c - nbv) / h     # nu du/dn toward the neighbour
         new = 0.0
         if model == 0:
             t = spalding_utau2(abs(c), y[n], nu0, kappa, B)

@@ -43,7 +43,7 @@ from ..errors import ConfigError
 from . import kernels
 from .grid import NG, Grid
 from .solver import FlowSolver
-from .walls import B_LOG, KAPPA, blocked_faces, solid_cells, wall_links
+from .walls import B_LOG, KAPPA, blocked_faces, padded_open, solid_cells, wall_links
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,7 @@ class _Level:
                                 for c in range(3))
             self.links = wall_links(self.chi, g, geometry)
         self.solid = solid_cells(self.chi)
+        self.open = tuple(padded_open(1.0 - b, g, c) for c, b in enumerate(self.chi))
         self.f = [np.zeros(g.face_shape(c)) for c in range(3)]
         self.loads = [np.zeros((g.face_shape(c)[0], nparts, 6)) for c in range(3)]
         self._ghosts = {c: self._ghost_map(coarse, c) for c in (0, 1, 2, None)}
@@ -162,8 +163,9 @@ class RefinedFlowSolver(FlowSolver):
     of the fine one); ``levels`` holds the fine grids."""
 
     def __init__(self, grid, geometry, V_inf_b, patches, *args, tol: float = 1e-4, **kw):
-        if kw.get("cut_cells"):
-            raise ConfigError("RefinedFlowSolver: cut_cells is not supported with patches yet")
+        if kw.get("cut_cells") or kw.get("wall_ghosts"):
+            raise ConfigError("RefinedFlowSolver: cut_cells and wall_ghosts are not supported "
+                              "with patches yet")
         super().__init__(grid, geometry, V_inf_b, *args, **kw)
         if not patches:
             raise ConfigError("RefinedFlowSolver: give at least one Patch")
@@ -200,6 +202,7 @@ class RefinedFlowSolver(FlowSolver):
             keep.append({k: (np.ascontiguousarray(v[:, ~inside]) if k == "I"
                              else np.ascontiguousarray(v[~inside])) for k, v in lk.items()})
         self._links = keep
+        self._open = tuple(padded_open(1.0 - b, self.grid, c) for c, b in enumerate(self.chi))
 
     def _build_pressure_system(self):
         """The composite matrix -L (symmetric positive definite on the active cells) and its
@@ -372,13 +375,14 @@ class RefinedFlowSolver(FlowSolver):
         grid = lvl.grid
         loads = lvl._loads if lvl is self else lvl.loads
         links = lvl._links if lvl is self else lvl.links
+        opened = lvl._open if lvl is self else lvl.open
         for L in loads:
             L[:] = 0.0
         args = (lvl.u, lvl.v, lvl.w, lvl.p, lvl.nu)
         lo = np.asarray(grid.lo, float)
         for c, kern in enumerate((kernels.predict_u, kernels.predict_v, kernels.predict_w)):
             kern(*args, f[c], lvl.chi[c], lvl.labels[c], dt, grid.h, self.rho, lo, NG, out[c],
-                 loads[c])
+                 loads[c], *opened)
         for c, lk in enumerate(links):
             kernels.wall_shear(args[c], out[c], lvl.nu, c, lk["I"], lk["axis"], lk["side"],
                                lk["nb_blocked"], lk["y"], lk["pos"], lk["lab"], self._wall_model,

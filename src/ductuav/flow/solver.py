@@ -49,7 +49,9 @@ from .walls import (
     apertures,
     blocked_faces,
     cut_face_list,
+    padded_open,
     solid_cells,
+    wall_ghost_maps,
     wall_links,
 )
 
@@ -91,6 +93,9 @@ class FlowSolver:
     dt_max : largest time step [s] (default cfl h / 0.5 m/s)
     walls : per axis, slip walls on both faces instead of open ones (a tunnel: (False, True,
         True)); see :mod:`boundary`
+    wall_ghosts : blocked faces next to the air hold the mean of their open neighbours in the
+        stencils of the advection and the eddy viscosity (a slip wall's reflection; the wall
+        model carries the shear) instead of zero; see ``docs/flow_walls.md`` item 8
     cut_cells : face apertures (:func:`walls.apertures`) in the continuity and pressure
         equations where a thick wall's surface cuts a face, and the pressure on the faces'
         solid parts in the loads; the momentum stencils still see the staircase (an
@@ -100,7 +105,7 @@ class FlowSolver:
     def __init__(self, grid: Grid, geometry, V_inf_b, rho: float = RHO, nu: float = NU,
                  cs: float = 0.17, cfl: float = 0.4, threads: int = 1, u_limit: float = 300.0,
                  dt_max: float | None = None, walls=(False, False, False),
-                 wall: str = "log-law", cut_cells: bool = False):
+                 wall: str = "log-law", cut_cells: bool = False, wall_ghosts: bool = False):
         if not isinstance(grid, Grid):
             raise ConfigError("FlowSolver: grid must be a ductuav.flow.Grid")
         V = np.asarray(V_inf_b, dtype=float)
@@ -175,6 +180,10 @@ class FlowSolver:
         self.poisson = (PoissonBlocked(fft, closed, self._gs, self.solid)
                         if any(c.any() for c in closed) else fft)
         self._cut_faces = cut_face_list(self.aperture, grid, geometry) if self.cut_cells else []
+        opened = self.aperture if self.cut_cells else tuple(1.0 - c for c in self.chi)
+        self._open = tuple(padded_open(o, grid, c) for c, o in enumerate(opened))
+        self.wall_ghosts = bool(wall_ghosts) and geometry is not None
+        self._ghosts = wall_ghost_maps(self.chi, grid) if self.wall_ghosts else []
         self._lo = np.asarray(grid.lo, dtype=float)
 
         self.t = 0.0
@@ -247,6 +256,7 @@ class FlowSolver:
         """Advance one time step (``dt`` None: :meth:`compute_dt`); returns dt [s]."""
         g = self.grid
         self._check("before the step")
+        self._fill_wall_ghosts()
         self._numax = kernels.eddy_viscosity(self.u, self.v, self.w, self.nu, self.nu0,
                                              self.cs, g.h, NG)
         self.bc.fill_scalar(self.nu)
@@ -259,11 +269,11 @@ class FlowSolver:
             L[:] = 0.0
         args = (self.u, self.v, self.w, self.p, self.nu)
         kernels.predict_u(*args, self.f[0], self.chi[0], self.labels[0], dt, g.h, self.rho,
-                          self._lo, NG, self._u2, self._loads[0])
+                          self._lo, NG, self._u2, self._loads[0], *self._open)
         kernels.predict_v(*args, self.f[1], self.chi[1], self.labels[1], dt, g.h, self.rho,
-                          self._lo, NG, self._v2, self._loads[1])
+                          self._lo, NG, self._v2, self._loads[1], *self._open)
         kernels.predict_w(*args, self.f[2], self.chi[2], self.labels[2], dt, g.h, self.rho,
-                          self._lo, NG, self._w2, self._loads[2])
+                          self._lo, NG, self._w2, self._loads[2], *self._open)
         for c, lk in enumerate(self._links):
             kernels.wall_shear((self.u, self.v, self.w)[c], (self._u2, self._v2, self._w2)[c],
                                self.nu, c, lk["I"], lk["axis"], lk["side"], lk["nb_blocked"],
@@ -300,6 +310,13 @@ class FlowSolver:
         self._speed = kernels.max_abs_sum(self.u, self.v, self.w, NG)
         self._check("in the step")
         return dt
+
+    def _fill_wall_ghosts(self) -> None:
+        """Blocked faces next to open ones take their open neighbours' mean (``wall_ghosts``)."""
+        for arr, gm in zip((self.u, self.v, self.w), self._ghosts, strict=False):
+            if gm is not None:
+                flat = arr.reshape(-1)
+                flat[gm[0]] = gm[1] @ flat
 
     def _cut_face_loads(self) -> np.ndarray:
         """(parts, 6) force and moment of the pressure p^n on the solid parts of the cut faces

@@ -178,3 +178,50 @@ def cut_face_list(aperture, grid, geometry) -> list[dict]:
     return out
 
 
+
+
+def padded_open(open_int, grid, comp) -> np.ndarray:
+    """The open fractions of component ``comp``'s faces (interior shape) as a padded array
+    (ghost layers open), the advecting-velocity weights of the predictor kernels."""
+    from .grid import NG
+    out = np.ones(grid.padded_shape(comp))
+    out[NG:-NG, NG:-NG, NG:-NG] = open_int
+    return out
+
+
+def wall_ghost_maps(blocked, grid) -> list:
+    """Per component, the blocked faces next to an open face of the same component (along any
+    axis) and the averaging matrix that gives each the mean of those open neighbours (flat
+    padded indices: ``(targets, matrix rows)``, or None when there are none). Filled into the
+    velocity arrays before a step, these are a slip wall's reflection for the advection and
+    eddy-viscosity stencils of the faces around the wall (the wall model carries the shear)."""
+    import scipy.sparse as sp
+
+    from .grid import NG
+    out = []
+    for c in range(3):
+        b = np.asarray(blocked[c]) > 0.5
+        shp = grid.padded_shape(c)
+        rows, cols = [], []
+        for a in range(3):
+            for s in (-1, 1):
+                nb_open = np.zeros(b.shape, bool)
+                src, dst = [slice(None)] * 3, [slice(None)] * 3
+                src[a], dst[a] = (slice(1, None), slice(0, -1)) if s == 1 else (slice(0, -1),
+                                                                                 slice(1, None))
+                nb_open[tuple(dst)] = ~b[tuple(src)]
+                idx = np.argwhere(b & nb_open)
+                nb = idx.copy()
+                nb[:, a] += s
+                rows.append(np.ravel_multi_index(tuple((idx + NG).T), shp))
+                cols.append(np.ravel_multi_index(tuple((nb + NG).T), shp))
+        rows, cols = np.concatenate(rows), np.concatenate(cols)
+        if not len(rows):
+            out.append(None)
+            continue
+        n = int(np.prod(shp))
+        M = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n)).tocsr()
+        count = np.asarray(M.sum(axis=1)).ravel()
+        targets = np.nonzero(count)[0]
+        out.append((targets, (sp.diags(1.0 / np.maximum(count, 1.0)) @ M)[targets].tocsr()))
+    return out
