@@ -1,7 +1,8 @@
 """The duct ring's wall section in 2-D: how its drag and lift converge with the grid.
 
     python scripts/section_2d.py [--h-mm 30 22 15 10 7.5 5] [--inc 0 8.7] [--lip-mm 12]
-        [--exit-mm 0] [--json docs/section_2d.json]
+        [--exit-mm 0] [--shape section|ellipse] [--wall MODEL] [--cs C] [--cut-cells]
+        [--wall-ghosts] [--json docs/section_2d.json]
 
 A rung below the bare ring of ``scripts/canonical_walls.py``: the vehicle ring's section
 (chord 0.10 m, wall 24 mm, the inlet lip rounded to ``--lip-mm``, the exit edge to
@@ -11,8 +12,12 @@ ring's C_D on D c is pi times its section's drag per span over q c where the rin
 2-D section, so this case says how much of the thick ring's drag (``docs/flow_walls.md`` item 5:
 1.05 at 30 mm, 0.85 at 10 mm, against 0.26 in RANS, i.e. 0.33 / 0.27 / 0.083 per section) the
 staircase of the section alone makes, and at which h it is gone. The drag is split at
-mid-chord into the front half (nose pressure, friction) and the rear half (base pressure,
-friction).
+mid-chord into the front half (the upstream half: nose pressure, friction) and the rear half
+(base pressure, friction); the wake's momentum balance around the shape checks the loads.
+``--shape ellipse``: a 24 %-thick ellipse instead, the smooth forebody whose attached flow has
+no nose drag (``docs/flow_walls.md`` items 7-8). Until session 12 the section faced the stream
+with its exit (the stream of ``freestream_b`` moves toward -x): rows from before then have
+their halves swapped.
 
 What a 2-D section of this shape should give (no fit, textbook estimates, stated as bands):
 turbulent skin friction on both sides at Re_c = V c / nu = 6.7e4, 2 x 0.074 Re_c^-0.2 = 0.016,
