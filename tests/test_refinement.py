@@ -101,3 +101,19 @@ def test_a_source_inside_a_patch_is_refused():
     f[2][15, 10, 10] = 1.0                   # a coarse face inside the patch
     with pytest.raises(ConfigError, match="patches carry no rotor sources"):
         s.set_force(*f)
+
+
+def test_ratio_one_patch_reproduces_the_uniform_solver_with_wall_ghosts():
+    g = coarse_grid()
+    a = FlowSolver(g, SPHERE, V, wall_ghosts=True)
+    b = RefinedFlowSolver(g, SPHERE, V, [Patch(BOX.lo, BOX.hi, 1)], wall_ghosts=True)
+    dt = 0.5 * a.compute_dt()
+    for _ in range(30):
+        a.step(dt)
+        b.step(dt)
+    np.testing.assert_allclose(b.last_loads[0, :3], a.last_loads[0, :3], rtol=3e-3,
+                               atol=1e-3 * abs(a.last_loads[0, 0]))
+    plain = FlowSolver(g, SPHERE, V)
+    for _ in range(30):
+        plain.step(dt)
+    assert abs(plain.last_loads[0, 0] / a.last_loads[0, 0] - 1.0) > 0.01   # ghosts act

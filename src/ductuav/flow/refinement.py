@@ -28,7 +28,8 @@ Loads: the momentum removed on the blocked faces of both levels (the coarse leve
 inside the patch), as in :mod:`solver`. What is not done: the advective fluxes through the
 patch boundary are not refluxed (the momentum crossing it is the coarse level's outside and
 the fine level's inside), the patch carries no rotor sources (a force in a covered cell is an
-error) and :meth:`RefinedFlowSolver.state` holds the coarse level only.
+error), ``cut_cells`` is refused (``wall_ghosts`` works on both levels) and
+:meth:`RefinedFlowSolver.state` holds the coarse level only.
 """
 
 from __future__ import annotations
@@ -43,7 +44,16 @@ from ..errors import ConfigError
 from . import kernels
 from .grid import NG, Grid
 from .solver import FlowSolver
-from .walls import B_LOG, KAPPA, blocked_faces, padded_open, solid_cells, wall_links
+from .walls import (
+    B_LOG,
+    KAPPA,
+    blocked_faces,
+    fill_wall_ghosts,
+    padded_open,
+    solid_cells,
+    wall_ghost_maps,
+    wall_links,
+)
 
 
 @dataclass(frozen=True)
@@ -163,9 +173,8 @@ class RefinedFlowSolver(FlowSolver):
     of the fine one); ``levels`` holds the fine grids."""
 
     def __init__(self, grid, geometry, V_inf_b, patches, *args, tol: float = 1e-4, **kw):
-        if kw.get("cut_cells") or kw.get("wall_ghosts"):
-            raise ConfigError("RefinedFlowSolver: cut_cells and wall_ghosts are not supported "
-                              "with patches yet")
+        if kw.get("cut_cells"):
+            raise ConfigError("RefinedFlowSolver: cut_cells is not supported with patches yet")
         super().__init__(grid, geometry, V_inf_b, *args, **kw)
         if not patches:
             raise ConfigError("RefinedFlowSolver: give at least one Patch")
@@ -180,6 +189,10 @@ class RefinedFlowSolver(FlowSolver):
         self._strip_coarse_walls()
         self.tol = float(tol)
         self._build_pressure_system()
+        self._ghosts = wall_ghost_maps(self.chi, grid) if self.wall_ghosts else []
+        for lv in self.levels:       # the interface may have closed fine faces: final masks
+            lv.open = tuple(padded_open(1.0 - b, lv.grid, c) for c, b in enumerate(lv.chi))
+            lv.wall_maps = wall_ghost_maps(lv.chi, lv.grid) if self.wall_ghosts else []
 
     # ------------------------------------------------------------------ set-up
     def _strip_coarse_walls(self):
@@ -325,12 +338,14 @@ class RefinedFlowSolver(FlowSolver):
     def step(self, dt: float | None = None) -> float:
         g = self.grid
         self._check("before the step")
+        self._fill_wall_ghosts()
         self._numax = kernels.eddy_viscosity(self.u, self.v, self.w, self.nu, self.nu0,
                                              self.cs, g.h, NG)
         self.bc.fill_scalar(self.nu)
         coarse_int = [g.interior(a) for a in (self.u, self.v, self.w, self.p)]
         for lv in self.levels:
             lv.fill_ghosts(coarse_int)
+            fill_wall_ghosts((lv.u, lv.v, lv.w), lv.wall_maps)
             self._numax = max(self._numax, kernels.eddy_viscosity(
                 lv.u, lv.v, lv.w, lv.nu, self.nu0, self.cs, lv.grid.h, NG))
             lv.fill_nu_ghosts()

@@ -49,6 +49,7 @@ from .walls import (
     apertures,
     blocked_faces,
     cut_face_list,
+    fill_wall_ghosts,
     padded_open,
     solid_cells,
     wall_ghost_maps,
@@ -313,10 +314,7 @@ class FlowSolver:
 
     def _fill_wall_ghosts(self) -> None:
         """Blocked faces next to open ones take their open neighbours' mean (``wall_ghosts``)."""
-        for arr, gm in zip((self.u, self.v, self.w), self._ghosts, strict=False):
-            if gm is not None:
-                flat = arr.reshape(-1)
-                flat[gm[0]] = gm[1] @ flat
+        fill_wall_ghosts((self.u, self.v, self.w), self._ghosts)
 
     def _cut_face_loads(self) -> np.ndarray:
         """(parts, 6) force and moment of the pressure p^n on the solid parts of the cut faces

@@ -225,3 +225,11 @@ def wall_ghost_maps(blocked, grid) -> list:
         targets = np.nonzero(count)[0]
         out.append((targets, (sp.diags(1.0 / np.maximum(count, 1.0)) @ M)[targets].tocsr()))
     return out
+
+
+def fill_wall_ghosts(arrays, maps) -> None:
+    """Put the wall ghosts of :func:`wall_ghost_maps` into the padded ``arrays`` (u, v, w)."""
+    for arr, gm in zip(arrays, maps, strict=False):
+        if gm is not None:
+            flat = arr.reshape(-1)
+            flat[gm[0]] = gm[1] @ flat
