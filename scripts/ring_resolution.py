@@ -75,7 +75,7 @@ def ring_drag(h: float, box: float, threads: int, wall: str = "log-law",
     aoa = -0.5 * math.pi
     if patch_ratio:
         s = RefinedFlowSolver(g, geo, freestream_b(V, aoa), [lip_patch(geo.geo, patch_ratio)],
-                              threads=threads, wall=wall)
+                              threads=threads, wall=wall, wall_ghosts=wall_ghosts)
     else:
         s = FlowSolver(g, geo, freestream_b(V, aoa), threads=threads, wall=wall,
                        wall_ghosts=wall_ghosts)
