@@ -43,10 +43,8 @@ import scipy.sparse as sp
 from ..errors import ConfigError
 from . import kernels
 from .grid import NG, Grid
-from .solver import FlowSolver
+from .solver import FlowSolver, predict_level
 from .walls import (
-    B_LOG,
-    KAPPA,
     blocked_faces,
     fill_wall_ghosts,
     padded_open,
@@ -108,7 +106,7 @@ class _Level:
                                 for c in range(3))
             self.links = wall_links(self.chi, g, geometry)
         self.solid = solid_cells(self.chi)
-        self.open = tuple(padded_open(1.0 - b, g, c) for c, b in enumerate(self.chi))
+        self.open, self.wall_maps = None, []           # set by finish_walls()
         self.f = [np.zeros(g.face_shape(c)) for c in range(3)]
         self.loads = [np.zeros((g.face_shape(c)[0], nparts, 6)) for c in range(3)]
         self._ghosts = {c: self._ghost_map(coarse, c) for c in (0, 1, 2, None)}
@@ -128,6 +126,12 @@ class _Level:
             pts[:, a] = g.lo[a] + (idx[:, a] - NG + off) * g.h
         flat = np.ravel_multi_index(tuple(idx.T), shp)
         return flat, coarse.interp_matrix(pts, comp)
+
+    def finish_walls(self, wall_ghosts: bool) -> None:
+        """The predictor's open fractions and the wall-ghost maps, once the blocked faces are
+        final (the composite solve closes fine boundary faces with a solid cell outside)."""
+        self.open = tuple(padded_open(1.0 - b, self.grid, c) for c, b in enumerate(self.chi))
+        self.wall_maps = wall_ghost_maps(self.chi, self.grid) if wall_ghosts else []
 
     def fill_ghosts(self, coarse_fields):
         """Ghost layers of u, v, w, p from the coarse interior fields (u, v, w, p)."""
@@ -190,9 +194,8 @@ class RefinedFlowSolver(FlowSolver):
         self.tol = float(tol)
         self._build_pressure_system()
         self._ghosts = wall_ghost_maps(self.chi, grid) if self.wall_ghosts else []
-        for lv in self.levels:       # the interface may have closed fine faces: final masks
-            lv.open = tuple(padded_open(1.0 - b, lv.grid, c) for c, b in enumerate(lv.chi))
-            lv.wall_maps = wall_ghost_maps(lv.chi, lv.grid) if self.wall_ghosts else []
+        for lv in self.levels:
+            lv.finish_walls(self.wall_ghosts)
 
     # ------------------------------------------------------------------ set-up
     def _strip_coarse_walls(self):
@@ -352,10 +355,14 @@ class RefinedFlowSolver(FlowSolver):
         dt = self.compute_dt() if dt is None else float(dt)
         if not (math.isfinite(dt) and dt > 0.0):
             raise ConfigError(f"RefinedFlowSolver.step: dt = {dt!r} must be > 0")
-        self._predict(self, (self._u2, self._v2, self._w2), self.f, dt)
+        predict_level((self.u, self.v, self.w, self.p, self.nu), (self._u2, self._v2, self._w2),
+                      self.f, self.chi, self.labels, self._links, self._open, self._loads, g,
+                      dt, self.rho, self._wall_model, self.nu0)
         self.bc.fix_normal(self._u2, self._v2, self._w2)
         for lv in self.levels:
-            self._predict(lv, lv.out, lv.f, dt)
+            predict_level((lv.u, lv.v, lv.w, lv.p, lv.nu), lv.out, lv.f, lv.chi, lv.labels,
+                          lv.links, lv.open, lv.loads, lv.grid, dt, self.rho, self._wall_model,
+                          self.nu0)
             for c in range(3):                 # the coarse patch faces: the fine means
                 g.interior((self._u2, self._v2, self._w2)[c])[lv.coarse_slices(c)] = \
                     lv.restrict(c, lv.grid.interior(lv.out[c]))
@@ -370,38 +377,12 @@ class RefinedFlowSolver(FlowSolver):
         self.w, self._w2 = self._w2, self.w
         self._restrict_all()
         self._refresh_boundaries()
-        imp = sum(L.sum(axis=0) for L in self._loads)
-        for lv in self.levels:
-            imp = imp + sum(L.sum(axis=0) for L in lv.loads)
-        self.last_loads = imp / dt
-        self._imp += imp
-        self._imp_applied += self._F_applied * dt
-        self._T += dt
-        self.t += dt
-        self.nstep += 1
-        self.dt_last = dt
+        self._account(sum(L.sum(axis=0) for L in self._loads)
+                      + sum(L.sum(axis=0) for lv in self.levels for L in lv.loads), dt)
         self._speed = max([kernels.max_abs_sum(self.u, self.v, self.w, NG)]
                           + [kernels.max_abs_sum(lv.u, lv.v, lv.w, NG) for lv in self.levels])
         self._check("in the step")
         return dt
-
-    def _predict(self, lvl, out, f, dt):
-        """Predictor and wall shear of one level (``lvl``: this solver or a fine level)."""
-        grid = lvl.grid
-        loads = lvl._loads if lvl is self else lvl.loads
-        links = lvl._links if lvl is self else lvl.links
-        opened = lvl._open if lvl is self else lvl.open
-        for L in loads:
-            L[:] = 0.0
-        args = (lvl.u, lvl.v, lvl.w, lvl.p, lvl.nu)
-        lo = np.asarray(grid.lo, float)
-        for c, kern in enumerate((kernels.predict_u, kernels.predict_v, kernels.predict_w)):
-            kern(*args, f[c], lvl.chi[c], lvl.labels[c], dt, grid.h, self.rho, lo, NG, out[c],
-                 loads[c], *opened)
-        for c, lk in enumerate(links):
-            kernels.wall_shear(args[c], out[c], lvl.nu, c, lk["I"], lk["axis"], lk["side"],
-                               lk["nb_blocked"], lk["y"], lk["pos"], lk["lab"], self._wall_model,
-                               self.nu0, KAPPA, B_LOG, dt, grid.h, self.rho, loads[c])
 
     def _solve_pressure(self, dt):
         """phi on all levels (the composite solve), flat: coarse cells, then each patch's."""

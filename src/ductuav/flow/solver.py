@@ -79,6 +79,24 @@ class StepStats:
     loads: dict
 
 
+def predict_level(fields, out, f, chi, labels, links, opened, loads, grid, dt, rho, wall_model,
+                  nu0) -> None:
+    """Steps 2-4 on one grid: the momentum predictor of u, v, w (``fields`` (u, v, w, p, nu) ->
+    ``out``, padded), the blocked faces' momentum into ``loads`` (zeroed first) and the wall
+    model's shear on the ``links`` (:func:`walls.wall_links`); ``opened`` the padded open
+    fractions (:func:`walls.padded_open`)."""
+    for L in loads:
+        L[:] = 0.0
+    lo = np.asarray(grid.lo, dtype=float)
+    for c, kern in enumerate((kernels.predict_u, kernels.predict_v, kernels.predict_w)):
+        kern(*fields, f[c], chi[c], labels[c], dt, grid.h, rho, lo, NG, out[c], loads[c],
+             *opened)
+    for c, lk in enumerate(links):
+        kernels.wall_shear(fields[c], out[c], fields[4], c, lk["I"], lk["axis"], lk["side"],
+                           lk["nb_blocked"], lk["y"], lk["pos"], lk["lab"], wall_model, nu0,
+                           KAPPA, B_LOG, dt, grid.h, rho, loads[c])
+
+
 class FlowSolver:
     """Incompressible MAC solver; see the module docstring for the equations and the step.
 
@@ -185,7 +203,6 @@ class FlowSolver:
         self._open = tuple(padded_open(o, grid, c) for c, o in enumerate(opened))
         self.wall_ghosts = bool(wall_ghosts) and geometry is not None
         self._ghosts = wall_ghost_maps(self.chi, grid) if self.wall_ghosts else []
-        self._lo = np.asarray(grid.lo, dtype=float)
 
         self.t = 0.0
         self.nstep = 0
@@ -266,22 +283,11 @@ class FlowSolver:
         dt = float(dt)
         if not (math.isfinite(dt) and dt > 0.0):
             raise ConfigError(f"FlowSolver.step: dt = {dt!r} must be > 0")
-        for L in self._loads:
-            L[:] = 0.0
-        args = (self.u, self.v, self.w, self.p, self.nu)
-        kernels.predict_u(*args, self.f[0], self.chi[0], self.labels[0], dt, g.h, self.rho,
-                          self._lo, NG, self._u2, self._loads[0], *self._open)
-        kernels.predict_v(*args, self.f[1], self.chi[1], self.labels[1], dt, g.h, self.rho,
-                          self._lo, NG, self._v2, self._loads[1], *self._open)
-        kernels.predict_w(*args, self.f[2], self.chi[2], self.labels[2], dt, g.h, self.rho,
-                          self._lo, NG, self._w2, self._loads[2], *self._open)
-        for c, lk in enumerate(self._links):
-            kernels.wall_shear((self.u, self.v, self.w)[c], (self._u2, self._v2, self._w2)[c],
-                               self.nu, c, lk["I"], lk["axis"], lk["side"], lk["nb_blocked"],
-                               lk["y"], lk["pos"], lk["lab"], self._wall_model, self.nu0, KAPPA,
-                               B_LOG, dt, g.h, self.rho, self._loads[c])
+        predict_level((self.u, self.v, self.w, self.p, self.nu), (self._u2, self._v2, self._w2),
+                      self.f, self.chi, self.labels, self._links, self._open, self._loads, g,
+                      dt, self.rho, self._wall_model, self.nu0)
         self.bc.fix_normal(self._u2, self._v2, self._w2)
-        cut = self._cut_face_loads() * dt
+        cut = self._cut_face_loads() * dt if self.cut_cells else 0.0
         if self.cut_cells:
             kernels.divergence_open(self._u2, self._v2, self._w2, *self.aperture, g.h, NG,
                                     self._div)
@@ -299,18 +305,20 @@ class FlowSolver:
         self.w, self._w2 = self._w2, self.w
         self._refresh_boundaries()
 
-        imp = (self._loads[0].sum(axis=0) + self._loads[1].sum(axis=0)
-               + self._loads[2].sum(axis=0) + cut)
-        self.last_loads = imp / dt
-        self._imp += imp
+        self._account(sum(L.sum(axis=0) for L in self._loads) + cut, dt)
+        self._speed = kernels.max_abs_sum(self.u, self.v, self.w, NG)
+        self._check("in the step")
+        return dt
+
+    def _account(self, impulse, dt) -> None:
+        """Book one step: the impulse (parts, 6) the solid took [N s, N m s] and the clock."""
+        self.last_loads = impulse / dt
+        self._imp += impulse
         self._imp_applied += self._F_applied * dt
         self._T += dt
         self.t += dt
         self.nstep += 1
         self.dt_last = dt
-        self._speed = kernels.max_abs_sum(self.u, self.v, self.w, NG)
-        self._check("in the step")
-        return dt
 
     def _fill_wall_ghosts(self) -> None:
         """Blocked faces next to open ones take their open neighbours' mean (``wall_ghosts``)."""

@@ -178,8 +178,6 @@ def cut_face_list(aperture, grid, geometry) -> list[dict]:
     return out
 
 
-
-
 def padded_open(open_int, grid, comp) -> np.ndarray:
     """The open fractions of component ``comp``'s faces (interior shape) as a padded array
     (ghost layers open), the advecting-velocity weights of the predictor kernels."""
