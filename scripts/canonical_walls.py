@@ -92,8 +92,9 @@ def main(argv=None):
     ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
     ap.add_argument("--threads", type=int, default=DEFAULT_THREADS)
     ap.add_argument("--json", type=Path)
-    ap.add_argument("--wall-ghosts", action="store_true",
-                    help="slip-wall ghosts in the advection stencils (FlowSolver(wall_ghosts=))")
+    ap.add_argument("--wall-ghosts", action=argparse.BooleanOptionalAction, default=True,
+                    help="slip-wall ghosts in the advection stencils (FlowSolver(wall_ghosts=), "
+                         "default on; --no-wall-ghosts for the plain staircase)")
     args = ap.parse_args(argv)
     names = list(CASES) if "all" in args.cases else args.cases
     hs = [h / 1000.0 for h in args.h_mm]

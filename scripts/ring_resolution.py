@@ -1,7 +1,8 @@
 """The sharp-exit duct ring in axial flow on uniform grids down to the exit's resolution: does
 our solver's drag fall toward the references when the 24 mm base is resolved?
 
-    python scripts/ring_resolution.py [--h-mm 10 7.5 5] [--box 2.4] [--json F]
+    python scripts/ring_resolution.py [--h-mm 10 7.5 5] [--box 2.4] [--patch-ratio 3
+        [--patch lips|ring]] [--no-wall-ghosts] [--json F]
 
 The vehicle ring of ``scripts/canonical_walls.py`` (D = 0.267 m mid-wall, chord 0.10 m, wall
 24 mm, 12 mm lips, sharp exit), 10 m/s down its axis, in a free box ``--box`` D wide (the
@@ -64,17 +65,27 @@ def lip_patch(geo, ratio: int) -> Patch:
     return Patch((-r, -r, geo.z_top - 0.02), (r, r, geo.z_top + 0.035), ratio)
 
 
+def ring_patch(geo, ratio: int) -> Patch:
+    """The refined box around the whole ring: its outline + 2 cm, from 2 cm above the inlet
+    to 2 cm below the exit, so that no wall crosses the patch's boundary."""
+    r = geo.Ri + geo.t + 0.02
+    return Patch((-r, -r, geo.z_top - 0.02), (r, r, geo.z_top + geo.chord + 0.02), ratio)
+
+
+PATCHES = {"lips": lip_patch, "ring": ring_patch}
+
+
 def ring_drag(h: float, box: float, threads: int, wall: str = "log-law",
-              patch_ratio: int = 0, wall_ghosts: bool = False) -> dict:
+              patch_ratio: int = 0, wall_ghosts: bool = True, patch: str = "lips") -> dict:
     """C_D (on D c) of the sharp-exit ring in axial flow, split front / rear, and the bore's
-    mass-flow ratio; ``patch_ratio`` > 0 refines the lips (:func:`lip_patch`)."""
+    mass-flow ratio; ``patch_ratio`` > 0 refines the box ``patch`` (:data:`PATCHES`)."""
     geo = SplitRing(ring(D, C, T, LIP, 0.0))
     lo = np.array([-0.5 * box * D, -0.5 * box * D, geo.geo.z_top - 0.8 * D])
     n = np.ceil(np.array([box, box, 3.0]) * D / h).astype(int)
     g = Grid(h, lo, tuple(n))
     aoa = -0.5 * math.pi
     if patch_ratio:
-        s = RefinedFlowSolver(g, geo, freestream_b(V, aoa), [lip_patch(geo.geo, patch_ratio)],
+        s = RefinedFlowSolver(g, geo, freestream_b(V, aoa), [PATCHES[patch](geo.geo, patch_ratio)],
                               threads=threads, wall=wall, wall_ghosts=wall_ghosts)
     else:
         s = FlowSolver(g, geo, freestream_b(V, aoa), threads=threads, wall=wall,
@@ -89,6 +100,7 @@ def ring_drag(h: float, box: float, threads: int, wall: str = "log-law",
     mdot = RHO * float(w[:, :, k][np.hypot(X, Y) < geo.geo.Ri + 0.5 * T].sum()) * h * h
     q = 0.5 * RHO * V * V * D * C
     return {"h_mm": 1e3 * h, "box_D": box, "wall": wall, "patch_ratio": patch_ratio,
+            "patch": patch if patch_ratio else None,
             "wall_ghosts": wall_ghosts,
             "CD": drag / q, "CD_front": (drag - rear) / q, "CD_rear": rear / q,
             "mdot_ratio": mdot / (RHO * V * math.pi * geo.geo.Ri ** 2),
@@ -102,23 +114,27 @@ def main(argv=None) -> int:
     ap.add_argument("--box", type=float, default=2.4, help="box width [ring diameters]")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
-    ap.add_argument("--wall-ghosts", action="store_true", help="FlowSolver(wall_ghosts=True)")
+    ap.add_argument("--wall-ghosts", action=argparse.BooleanOptionalAction, default=True,
+                    help="FlowSolver(wall_ghosts=), default on")
     ap.add_argument("--patch-ratio", type=int, default=0,
-                    help="refine the lips by this ratio (0: a uniform grid)")
+                    help="refine the patch by this ratio (0: a uniform grid)")
+    ap.add_argument("--patch", choices=tuple(PATCHES), default="lips",
+                    help="the refined box: the inlet lips or the whole ring")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     done = json.loads(args.json.read_text()) if args.json and args.json.exists() else {}
     for h_mm in args.h_mm:
         key = f"{h_mm:g}mm/box{args.box:g}/{args.wall}" + (
-            f"/lips-x{args.patch_ratio}" if args.patch_ratio else "") + (
+            f"/{args.patch}-x{args.patch_ratio}" if args.patch_ratio else "") + (
             "/ghosts" if args.wall_ghosts else "")
         if key not in done:
             done[key] = ring_drag(1e-3 * h_mm, args.box, args.threads, args.wall,
-                                  args.patch_ratio, args.wall_ghosts)
+                                  args.patch_ratio, args.wall_ghosts, args.patch)
             if args.json:
                 write_text_atomic(args.json, json.dumps(done, indent=1))
         r = done[key]
-        print(f"h {h_mm:5.1f} mm  lips x{r.get('patch_ratio', 0)}  box {args.box:g} D  "
+        print(f"h {h_mm:5.1f} mm  {r.get('patch') or 'patch'} x{r.get('patch_ratio', 0)}  "
+              f"box {args.box:g} D  ghosts {r.get('wall_ghosts', False)}  "
               f"{args.wall}  C_D {r['CD']:.3f} (front half {r['CD_front']:+.3f}, rear half "
               f"{r['CD_rear']:+.3f})  mdot ratio {r['mdot_ratio']:.3f}  ({r['cells']} cells, "
               f"{r['steps']} steps, {r['wall_s']:.0f} s)", flush=True)

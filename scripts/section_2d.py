@@ -140,8 +140,8 @@ def main(argv=None) -> int:
     ap.add_argument("--wall", choices=WALL_MODELS, default="log-law")
     ap.add_argument("--cs", type=float, default=0.17, help="Smagorinsky constant (> 0)")
     ap.add_argument("--cut-cells", action="store_true", help="face apertures (an experiment)")
-    ap.add_argument("--wall-ghosts", action="store_true",
-                    help="slip-wall ghosts in the stencils (FlowSolver(wall_ghosts=True))")
+    ap.add_argument("--wall-ghosts", action=argparse.BooleanOptionalAction, default=True,
+                    help="slip-wall ghosts in the stencils (FlowSolver(wall_ghosts=), default on)")
     ap.add_argument("--json", help="write the rows to this JSON file")
     args = ap.parse_args(argv)
     lo, hi = textbook_cd_band()

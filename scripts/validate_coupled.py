@@ -1,6 +1,6 @@
 """Coupled model vs the thesis (Halwick 2012, ch. 3.1 and 5.2-5.4) and the experiment.
 
-    python scripts/validate_coupled.py [--grid coarse] [--tunnel] [--wall-ghosts]
+    python scripts/validate_coupled.py [--grid coarse] [--tunnel] [--no-wall-ghosts]
         [--out docs/validation_coupled.md]
 
 Runs the D1A at the thesis's conditions (0 deg AoA): hover at 6000 and 10,000 RPM; 6.1, 10.7
@@ -11,7 +11,8 @@ Targets are measurements and the thesis's results, never fitted constants.
 ``--tunnel``: the edgewise cases run between the slip walls of the Hammond test section
 (60.9 x 91.4 cm), where the measurements were taken and the thesis's CFD domain ended (ch.
 2.2); hover stays in free air (the hover lift was measured out of ground effect).
-``--wall-ghosts``: every case with ``CaseSettings.wall_ghosts`` (``docs/flow_walls.md`` item 8).
+``--no-wall-ghosts``: every case on the plain staircase (``CaseSettings.wall_ghosts``, on by
+default since session 13; ``docs/flow_walls.md`` item 8).
 """
 
 from __future__ import annotations
@@ -68,8 +69,9 @@ def main(argv=None):
     ap.add_argument("--out", default="docs/validation_coupled.md")
     ap.add_argument("--max-updates", type=int, default=150)
     ap.add_argument("--tunnel", action="store_true", help="edgewise cases in the test section")
-    ap.add_argument("--wall-ghosts", action="store_true",
-                    help="slip-wall ghosts in the advection (CaseSettings.wall_ghosts)")
+    ap.add_argument("--wall-ghosts", action=argparse.BooleanOptionalAction, default=True,
+                    help="slip-wall ghosts in the advection (CaseSettings.wall_ghosts; default "
+                         "on, --no-wall-ghosts for the plain staircase)")
     args = ap.parse_args(argv)
     v = load_vehicle()
     s_hover = CaseSettings.for_grid(args.grid, max_updates=args.max_updates,
@@ -98,7 +100,7 @@ def main(argv=None):
         "# Coupled BET / momentum-source model vs the thesis",
         "",
         f"Produced by `python scripts/validate_coupled.py --grid {args.grid}"
-        f"{' --tunnel' if args.tunnel else ''}{' --wall-ghosts' if args.wall_ghosts else ''}` "
+        f"{' --tunnel' if args.tunnel else ''}{'' if args.wall_ghosts else ' --no-wall-ghosts'}` "
         f"(h = {s.h * 1000:.0f} mm, {wall / 60:.1f} min on this machine). D1A vehicle file, "
         "polar `d1a_blended`, AoA 0, no tip loss (as the thesis's coupled runs). Edgewise "
         "cases: " + ("between the slip walls of the Hammond test section, 60.9 x 91.4 cm "

@@ -47,8 +47,8 @@ def mean_force(s, t_start, t_avg):
 
 def test_ratio_one_patch_reproduces_the_uniform_solver():
     g = coarse_grid()
-    a = FlowSolver(g, SPHERE, V)
-    b = RefinedFlowSolver(g, SPHERE, V, [Patch(BOX.lo, BOX.hi, 1)])
+    a = FlowSolver(g, SPHERE, V, wall_ghosts=False)
+    b = RefinedFlowSolver(g, SPHERE, V, [Patch(BOX.lo, BOX.hi, 1)], wall_ghosts=False)
     dt = 0.5 * a.compute_dt()
     for _ in range(30):
         a.step(dt)
@@ -113,7 +113,7 @@ def test_ratio_one_patch_reproduces_the_uniform_solver_with_wall_ghosts():
         b.step(dt)
     np.testing.assert_allclose(b.last_loads[0, :3], a.last_loads[0, :3], rtol=3e-3,
                                atol=1e-3 * abs(a.last_loads[0, 0]))
-    plain = FlowSolver(g, SPHERE, V)
+    plain = FlowSolver(g, SPHERE, V, wall_ghosts=False)
     for _ in range(30):
         plain.step(dt)
     assert abs(plain.last_loads[0, 0] / a.last_loads[0, 0] - 1.0) > 0.01   # ghosts act

@@ -95,3 +95,25 @@ def test_tilt_and_offset_direction():
     pb = tr.element_points_b(0.05)
     assert np.allclose(pb[..., 2], -0.05)  # sample offset is upstream (above, -z)
     assert tr.thickness == pytest.approx(max(2 * g.h, 0.02))
+
+
+def test_sample_reads_the_air_beside_a_wall():
+    """The inflow next to a duct wall is the air's, not an average with the wall's zeros:
+    sampling renormalises the trilinear weights over the fluid faces."""
+    g0, _ = two_fans(tilt=(0.0, 0.0))
+    chi = []
+    for c in range(3):
+        P = g0.points(c).reshape(g0.face_shape(c) + (3,))
+        rho = np.minimum(np.hypot(P[..., 0] - 0.22, P[..., 1]), np.hypot(P[..., 0] + 0.22, P[..., 1]))
+        chi.append((rho > 0.1214).astype(float))        # the bores open, all else solid
+    fields = [np.zeros(g0.face_shape(c)) for c in range(3)]
+    fields[2] = 7.0 * (1.0 - chi[2])                     # 7 m/s down the bores, 0 in the walls
+    _, walled = two_fans(tilt=(0.0, 0.0), chi=chi)
+    _, plain = two_fans(tilt=(0.0, 0.0))
+    w_walled = walled.sample(fields)[..., 2]
+    w_plain = plain.sample(fields)[..., 2]
+    print(f"tip annulus: {w_walled[:, -1].mean():.3f} m/s with fluid weights, "
+          f"{w_plain[:, -1].mean():.3f} plain")
+    np.testing.assert_allclose(w_walled, 7.0, rtol=1e-12)
+    assert w_plain[:, -1].mean() < 6.0                    # the plain weights read the wall
+    assert walled.default_offset == 0.0                   # the disk plane (docs/flow_walls.md 9)

@@ -65,3 +65,19 @@ def test_ghosts_keep_the_momentum_balance_and_cut_the_forebody_drag():
     assert abs(ghost["Cd"] / ghost["Cd_box"] - 1.0) < 0.02
     assert ghost["Cd"] < 0.75 * plain["Cd"]
     assert ghost["Cd_front"] < 0.6 * plain["Cd_front"]
+
+
+def test_baffle_faces_keep_their_zero():
+    """A plate thinner than a cell is a row of baffle faces (air on both sides along their
+    own axis): they get no ghost, so the wall-normal velocity there stays 0; a block several
+    cells thick has none, and every blocked face on its surface is a ghost."""
+    from ductuav.canonical.shapes import Plate
+    from ductuav.flow.walls import baffle_faces
+    g = Grid(0.02, [-0.1, -0.1, -0.1], (10, 4, 10))
+    plate = blocked_faces(Plate(-0.05, 0.05, 0.002), g)
+    bw = plate[2] > 0.5
+    assert bw.sum() == 5 * 4 and np.array_equal(baffle_faces(bw, 2), bw)
+    assert wall_ghost_maps(plate, g)[2] is None
+    block = blocked_faces(Block([0.0, 0.0, 0.0], [0.05, 0.05, 0.05]), g)
+    assert not any(baffle_faces(b > 0.5, c).any() for c, b in enumerate(block))
+    assert all(m is not None for m in wall_ghost_maps(block, g))

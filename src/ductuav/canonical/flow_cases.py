@@ -35,7 +35,7 @@ def settled_force(s) -> np.ndarray:
 
 
 def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10,
-              exit_radius=None, wall_ghosts=False):
+              exit_radius=None, wall_ghosts=True):
     """A bare ring (mid-wall diameter D, chord C, wall ``thickness`` [m], lips rounded to
     half of it up to 12 mm, the exit edge likewise unless ``exit_radius`` [m] is given) at
     ``inc_deg`` [deg] from axial flow, in a free box 3.8 D wide and 4.5 D high, on a grid of
@@ -61,7 +61,7 @@ def ring_case(thickness, inc_deg, h, wall="log-law", threads=1, D=0.267, C=0.10,
             "CL": lift / (q * D * C), "cells": g.ncells, "steps": s.nstep}
 
 
-def plate_case(inc_deg, h, wall="log-law", threads=1, C=0.10, wall_ghosts=False):
+def plate_case(inc_deg, h, wall="log-law", threads=1, C=0.10, wall_ghosts=True):
     """The 2-D plate (chord C, 2 mm) between slip side walls 4 cells apart, in a box 0.9 x
     0.6 m, the stream at ``inc_deg`` [deg]: C_L, C_D (on C x the span)."""
     a = math.radians(inc_deg)

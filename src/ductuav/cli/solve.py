@@ -5,6 +5,7 @@ RPM, degrees and m/s at this edge (named in the options); SI inside.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 
@@ -76,9 +77,10 @@ def add_solve_parser(sub) -> None:
     sp.add_argument("--wall", type=lazy_choice(_wall_models), metavar="MODEL",
                     help="wall shear on the vehicle's surfaces: log-law (Spalding's law of "
                          "the wall, the default), no-slip or slip")
-    sp.add_argument("--wall-ghosts", action="store_true",
-                    help="slip-wall ghosts in the advection stencils (the near-wall flow does "
-                         "not stagnate on the staircase's steps; docs/flow_walls.md item 8)")
+    sp.add_argument("--wall-ghosts", action=argparse.BooleanOptionalAction, default=True,
+                    help="slip-wall ghosts in the advection stencils (the default: the "
+                         "near-wall flow does not stagnate on the staircase's steps; "
+                         "docs/flow_walls.md item 8); --no-wall-ghosts for the plain staircase")
     ncpu = os.cpu_count() or 1
     sp.add_argument("--threads", type=int_in(1, ncpu),
                     help=f"flow-solver threads, 1-{ncpu} (default: min(2, {ncpu})); the "

@@ -56,7 +56,9 @@ class CaseSettings:
     geometry: str = "fuselage"          # "fuselage", "ducts" or "none"
     domain: str = "free"                # "free" (open box) or "tunnel" (Hammond test section)
     wall: str = "log-law"               # wall shear: "log-law", "no-slip" or "slip" (flow.walls)
-    wall_ghosts: bool = False           # slip-wall ghosts in the advection (docs/flow_walls.md 8)
+    wall_ghosts: bool = True            # slip-wall ghosts in the advection (docs/flow_walls.md 8)
+    inflow_offset: float = 0.0          # [m] BET inflow sampled this far above the disk plane
+                                        # (coupling.transfer; docs/flow_walls.md 9)
 
     def __post_init__(self):
         if not 0.003 <= self.h <= 0.1:
@@ -71,6 +73,9 @@ class CaseSettings:
                               f"{', '.join(WALL_MODELS)}")
         if not isinstance(self.wall_ghosts, bool):
             raise ConfigError(f"CaseSettings.wall_ghosts = {self.wall_ghosts!r}: true or false")
+        if not 0.0 <= self.inflow_offset <= 0.1:
+            raise ConfigError(f"CaseSettings.inflow_offset = {self.inflow_offset} m is outside "
+                              "[0, 0.1]")
         if self.domain not in ("free", "tunnel"):
             raise ConfigError(f"CaseSettings.domain = {self.domain!r}: 'free' or 'tunnel'")
         if self.update_interval < 1 or self.window < 2 or self.max_updates < self.min_updates:
@@ -204,7 +209,7 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
         solver.set_force(*transfer.spread(-F_b))
         solver.reset_loads()
         solver.advance(s.update_interval)
-        u_b = transfer.sample(solver)
+        u_b = transfer.sample(solver, offset=s.inflow_offset)
         bet = bet_of(u_b)
         speed_now = np.linalg.norm(u_b, axis=-1)
         res = rmsd(speed_now, speed_old) if speed_old is not None else np.full(nfan, np.nan)

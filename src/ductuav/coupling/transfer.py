@@ -33,9 +33,17 @@ forces of a fan sum to about zero, which a per-fan rescaling cannot handle.
 Defaults: thickness = max(2 h, 0.02 m): at least two face layers under the hat (for a hat
 of half-width h the discrete axial weights sum exactly to 1/h for any disk position), and
 about the blade's axial extent (chord 2 cm x sin(pitch)) when the grid is fine.
-Sample offset = thickness/2 + h upstream (-z_h): just above the sweep volume, as in the
-thesis (ch. 4: inflow sampled on a thin grid just above the rotor sweep volume). Pass
-``offset=0`` for the velocity in the disk plane.
+Sample: the velocity at the element centres in the disk plane (offset 0; ``offset`` [m]
+moves the points upstream along -z_h), trilinear in each staggered component over the fluid
+faces only (a blocked face's 0 is the wall's, not the air's). The thesis sampled "on a thin
+grid just above the rotor sweep volume" (ch. 4), a few millimetres above its disk on its
+fine grid. Our first default, thickness/2 + h, was a grid-dependent 44 mm at h = 22 mm and
+60 mm at 30 mm: above the D1A's inlet lip (the rotor sits 35 mm down the duct), where the
+air has not yet accelerated into the bore, so the BET saw 8.5 m/s where the bore carried
+11.9 m/s and gave 37 % too much thrust in hover (docs/flow_walls.md item 9). In the disk
+plane the axial velocity is the through-flow (continuity), and the swirl is the mean of
+the zero above and the full swirl below, the blade's own in momentum theory (and what
+OpenFOAM's ``rotorDisk`` reads from its cells).
 """
 
 from __future__ import annotations
@@ -95,7 +103,7 @@ class DiskTransfer:
         self.thickness = max(2.0 * h, 0.02) if thickness is None else float(thickness)
         if not (np.isfinite(self.thickness) and self.thickness > 0):
             raise ConfigError(f"DiskTransfer: thickness = {thickness!r} must be > 0")
-        self.default_offset = 0.5 * self.thickness + h
+        self.default_offset = 0.0
         self.r_c = 0.5 * (self.r_edges[:-1] + self.r_edges[1:])
         self.dpsi = 2.0 * np.pi / self.npsi
         self.psi_c = (np.arange(self.npsi) + 0.5) * self.dpsi
@@ -251,8 +259,23 @@ class DiskTransfer:
         key = round(off, 12)
         if key not in self._sample_cache:
             pts = self.element_points_b(off).reshape(-1, 3)
-            self._sample_cache[key] = tuple(self.grid.interp_matrix(pts, c) for c in range(3))
+            self._sample_cache[key] = tuple(self._fluid_weighted(
+                self.grid.interp_matrix(pts, c), self.fluid[c]) for c in range(3))
         return self._sample_cache[key]
+
+    @staticmethod
+    def _fluid_weighted(S: sp.csr_matrix, fluid: np.ndarray) -> sp.csr_matrix:
+        """Trilinear weights on the fluid faces only, renormalised per point: a blocked
+        face's 0 is the wall's, not the flow's (the wall model carries the shear), so a
+        point next to a wall reads the air beside it. A point whose stencil is all solid
+        keeps the plain weights."""
+        f = np.ascontiguousarray(fluid, dtype=float).ravel()
+        Sf = S @ sp.diags(f)
+        tot = np.asarray(Sf.sum(axis=1)).ravel()
+        ok = tot > 1e-12
+        scale = np.where(ok, 1.0 / np.where(ok, tot, 1.0), 0.0)
+        out = sp.diags(scale) @ Sf + sp.diags((~ok).astype(float)) @ S
+        return sp.csr_matrix(out)
 
     def sample(self, solver_or_fields, offset: float | None = None) -> np.ndarray:
         """Velocity [m/s, body axes] at the element centres moved ``offset`` upstream along

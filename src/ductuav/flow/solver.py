@@ -124,7 +124,7 @@ class FlowSolver:
     def __init__(self, grid: Grid, geometry, V_inf_b, rho: float = RHO, nu: float = NU,
                  cs: float = 0.17, cfl: float = 0.4, threads: int = 1, u_limit: float = 300.0,
                  dt_max: float | None = None, walls=(False, False, False),
-                 wall: str = "log-law", cut_cells: bool = False, wall_ghosts: bool = False):
+                 wall: str = "log-law", cut_cells: bool = False, wall_ghosts: bool = True):
         if not isinstance(grid, Grid):
             raise ConfigError("FlowSolver: grid must be a ductuav.flow.Grid")
         V = np.asarray(V_inf_b, dtype=float)

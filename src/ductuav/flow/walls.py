@@ -187,12 +187,29 @@ def padded_open(open_int, grid, comp) -> np.ndarray:
     return out
 
 
+def baffle_faces(b, c) -> np.ndarray:
+    """Blocked faces of component ``c`` (bool mask ``b``) with an open face on both sides
+    along their own axis: a wall thinner than a cell, at which this face is the wall-normal
+    velocity, 0 exactly (no-penetration), with air on both sides."""
+    n = b.shape[c]
+    lo, hi = [slice(None)] * 3, [slice(None)] * 3
+    open_lo, open_hi = np.zeros(b.shape, bool), np.zeros(b.shape, bool)
+    lo[c], hi[c] = slice(1, n), slice(0, n - 1)
+    open_lo[tuple(lo)] = ~b[tuple(hi)]                   # the face below along c is open
+    open_hi[tuple(hi)] = ~b[tuple(lo)]                   # the face above along c is open
+    return b & open_lo & open_hi
+
+
 def wall_ghost_maps(blocked, grid) -> list:
     """Per component, the blocked faces next to an open face of the same component (along any
     axis) and the averaging matrix that gives each the mean of those open neighbours (flat
     padded indices: ``(targets, matrix rows)``, or None when there are none). Filled into the
     velocity arrays before a step, these are a slip wall's reflection for the advection and
-    eddy-viscosity stencils of the faces around the wall (the wall model carries the shear)."""
+    eddy-viscosity stencils of the faces around the wall (the wall model carries the shear).
+
+    Baffle faces (:func:`baffle_faces`) are left out and keep their 0: with air on both sides
+    a one-sided reflection is undefined, and their true value, the normal velocity at the
+    wall, is 0 (docs/flow_walls.md item 10: ghosting them cost a thin plate 16 % of its lift)."""
     import scipy.sparse as sp
 
     from .grid import NG
@@ -200,6 +217,7 @@ def wall_ghost_maps(blocked, grid) -> list:
     for c in range(3):
         b = np.asarray(blocked[c]) > 0.5
         shp = grid.padded_shape(c)
+        ghostable = b & ~baffle_faces(b, c)
         rows, cols = [], []
         for a in range(3):
             for s in (-1, 1):
@@ -208,7 +226,7 @@ def wall_ghost_maps(blocked, grid) -> list:
                 src[a], dst[a] = (slice(1, None), slice(0, -1)) if s == 1 else (slice(0, -1),
                                                                                  slice(1, None))
                 nb_open[tuple(dst)] = ~b[tuple(src)]
-                idx = np.argwhere(b & nb_open)
+                idx = np.argwhere(ghostable & nb_open)
                 nb = idx.copy()
                 nb[:, a] += s
                 rows.append(np.ravel_multi_index(tuple((idx + NG).T), shp))
