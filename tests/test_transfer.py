@@ -104,7 +104,8 @@ def test_sample_reads_the_air_beside_a_wall():
     chi = []
     for c in range(3):
         P = g0.points(c).reshape(g0.face_shape(c) + (3,))
-        rho = np.minimum(np.hypot(P[..., 0] - 0.22, P[..., 1]), np.hypot(P[..., 0] + 0.22, P[..., 1]))
+        rho = np.minimum(np.hypot(P[..., 0] - 0.22, P[..., 1]),
+                         np.hypot(P[..., 0] + 0.22, P[..., 1]))
         chi.append((rho > 0.1214).astype(float))        # the bores open, all else solid
     fields = [np.zeros(g0.face_shape(c)) for c in range(3)]
     fields[2] = 7.0 * (1.0 - chi[2])                     # 7 m/s down the bores, 0 in the walls
