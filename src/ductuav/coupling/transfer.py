@@ -41,9 +41,9 @@ fine grid. Our first default, thickness/2 + h, was a grid-dependent 44 mm at h =
 60 mm at 30 mm: above the D1A's inlet lip (the rotor sits 35 mm down the duct), where the
 air has not yet accelerated into the bore, so the BET saw 8.6 m/s where the bore carried
 11.7 m/s and gave 37 % more thrust in hover than in the disk plane (docs/flow_walls.md
-item 9). In the disk plane the axial velocity is the through-flow (continuity), and the swirl is the mean of
-the zero above and the full swirl below, the blade's own in momentum theory (and what
-OpenFOAM's ``rotorDisk`` reads from its cells).
+item 9). In the disk plane the axial velocity is the through-flow (continuity), and the
+swirl is the mean of the zero above and the full swirl below, the blade's own in momentum
+theory (and what OpenFOAM's ``rotorDisk`` reads from its cells).
 """
 
 from __future__ import annotations
