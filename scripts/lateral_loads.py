@@ -1,14 +1,16 @@
 """Where the rebuilt table's lateral trim comes from: side force and rolling moment per part of
 one coupled case, by rotor model, grid and averaging window.
 
-    python scripts/lateral_loads.py [--cases table,uniform,window60,h22] [--mu 0.1]
+    python scripts/lateral_loads.py [--cases table,uniform,window60,h22,staircase] [--mu 0.1]
                                     [--aoa -30] [--rpm 7000] [--table aero_tables/d1a_default.nc]
 
 Each case is the table's grid point (mu, AoA, k = 1) solved with the table's own case settings
 (``table``), then with one change: ``uniform`` a uniform actuator disk (no swirl, no
 advancing/retreating asymmetry: the geometry and the grid are mirror-symmetric in y, so every
 side force and rolling moment must vanish), ``window60`` a 4x longer averaging window (are
-the lateral loads steady or wake scatter?), ``h22`` the 22 mm grid instead of 30 mm. Prints
+the lateral loads steady or wake scatter?), ``h22`` the 22 mm grid instead of 30 mm,
+``staircase`` without wall ghosts (docs/flow_walls.md item 8); ``a+b`` combines
+variants. Prints
 Fy [N] and Mx [N m] (about the reference point; fans about their hubs) per part and the
 vehicle's totals; about 4-6 minutes per case on one core. Results of session 11:
 docs/lateral_trim.md.
@@ -31,6 +33,7 @@ VARIANTS = {
     "uniform": {"rotor_model": "uniform"},
     "window60": {"window": 60, "min_updates": 80, "max_updates": 400},
     "h22": {"h": 0.022},
+    "staircase": {"wall_ghosts": False},
 }
 
 
@@ -53,7 +56,7 @@ def main(argv=None) -> int:
     ap.add_argument("--table", default="aero_tables/d1a_default.nc")
     args = ap.parse_args(argv)
     names = args.cases.split(",")
-    unknown = [n for n in names if n not in VARIANTS]
+    unknown = [v for n in names for v in n.split("+") if v not in VARIANTS]
     if unknown:
         ap.error(f"--cases: unknown {unknown}; choose from {sorted(VARIANTS)}")
     vehicle = load_vehicle()
@@ -62,7 +65,8 @@ def main(argv=None) -> int:
     print(f"mu {args.mu} (V {speed:.3f} m/s), AoA {args.aoa:g} deg, {args.rpm:g} RPM, k 1")
     rows = {}
     for name in names:
-        s = dataclasses.replace(base, **VARIANTS[name])
+        change = {k: x for v in name.split("+") for k, x in VARIANTS[v].items()}
+        s = dataclasses.replace(base, **change)
         res, _ = solve_case(vehicle, args.rpm, args.rpm, speed, np.radians(args.aoa), s,
                             threads=1)
         rows[name] = lateral_row(res)
