@@ -45,14 +45,20 @@ def mean_force(s, t_start, t_avg):
     return s.total_load().force
 
 
-def test_ratio_one_patch_reproduces_the_uniform_solver():
+def ratio_one_pair(wall_ghosts: bool):
+    """The uniform solver and a ratio-1 patch over BOX, 30 equal steps each: (a, b, dt)."""
     g = coarse_grid()
-    a = FlowSolver(g, SPHERE, V, wall_ghosts=False)
-    b = RefinedFlowSolver(g, SPHERE, V, [Patch(BOX.lo, BOX.hi, 1)], wall_ghosts=False)
+    a = FlowSolver(g, SPHERE, V, wall_ghosts=wall_ghosts)
+    b = RefinedFlowSolver(g, SPHERE, V, [Patch(BOX.lo, BOX.hi, 1)], wall_ghosts=wall_ghosts)
     dt = 0.5 * a.compute_dt()
     for _ in range(30):
         a.step(dt)
         b.step(dt)
+    return a, b, dt
+
+
+def test_ratio_one_patch_reproduces_the_uniform_solver():
+    a, b, _ = ratio_one_pair(wall_ghosts=False)
     np.testing.assert_allclose(b.last_loads[0, :3], a.last_loads[0, :3], rtol=3e-3)
     assert np.abs(a.fields()[0] - b.fields()[0]).max() < 0.02      # m/s of a 5 m/s stream
 
@@ -104,16 +110,10 @@ def test_a_source_inside_a_patch_is_refused():
 
 
 def test_ratio_one_patch_reproduces_the_uniform_solver_with_wall_ghosts():
-    g = coarse_grid()
-    a = FlowSolver(g, SPHERE, V, wall_ghosts=True)
-    b = RefinedFlowSolver(g, SPHERE, V, [Patch(BOX.lo, BOX.hi, 1)], wall_ghosts=True)
-    dt = 0.5 * a.compute_dt()
-    for _ in range(30):
-        a.step(dt)
-        b.step(dt)
+    a, b, dt = ratio_one_pair(wall_ghosts=True)
     np.testing.assert_allclose(b.last_loads[0, :3], a.last_loads[0, :3], rtol=3e-3,
                                atol=1e-3 * abs(a.last_loads[0, 0]))
-    plain = FlowSolver(g, SPHERE, V, wall_ghosts=False)
+    plain = FlowSolver(coarse_grid(), SPHERE, V, wall_ghosts=False)
     for _ in range(30):
         plain.step(dt)
     assert abs(plain.last_loads[0, 0] / a.last_loads[0, 0] - 1.0) > 0.01   # ghosts act

@@ -187,17 +187,21 @@ def padded_open(open_int, grid, comp) -> np.ndarray:
     return out
 
 
+def _neighbour_open(b, a: int, s: int) -> np.ndarray:
+    """Faces (bool mask ``b`` of blocked ones) whose neighbour one face along axis ``a`` in
+    direction ``s`` (+1 / -1) is open; False at the array's edge."""
+    out = np.zeros(b.shape, bool)
+    src, dst = [slice(None)] * 3, [slice(None)] * 3
+    src[a], dst[a] = (slice(1, None), slice(0, -1)) if s == 1 else (slice(0, -1), slice(1, None))
+    out[tuple(dst)] = ~b[tuple(src)]
+    return out
+
+
 def baffle_faces(b, c) -> np.ndarray:
     """Blocked faces of component ``c`` (bool mask ``b``) with an open face on both sides
     along their own axis: a wall thinner than a cell, at which this face is the wall-normal
     velocity, 0 exactly (no-penetration), with air on both sides."""
-    n = b.shape[c]
-    lo, hi = [slice(None)] * 3, [slice(None)] * 3
-    open_lo, open_hi = np.zeros(b.shape, bool), np.zeros(b.shape, bool)
-    lo[c], hi[c] = slice(1, n), slice(0, n - 1)
-    open_lo[tuple(lo)] = ~b[tuple(hi)]                   # the face below along c is open
-    open_hi[tuple(hi)] = ~b[tuple(lo)]                   # the face above along c is open
-    return b & open_lo & open_hi
+    return b & _neighbour_open(b, c, -1) & _neighbour_open(b, c, 1)
 
 
 def wall_ghost_maps(blocked, grid) -> list:
@@ -221,12 +225,7 @@ def wall_ghost_maps(blocked, grid) -> list:
         rows, cols = [], []
         for a in range(3):
             for s in (-1, 1):
-                nb_open = np.zeros(b.shape, bool)
-                src, dst = [slice(None)] * 3, [slice(None)] * 3
-                src[a], dst[a] = (slice(1, None), slice(0, -1)) if s == 1 else (slice(0, -1),
-                                                                                 slice(1, None))
-                nb_open[tuple(dst)] = ~b[tuple(src)]
-                idx = np.argwhere(ghostable & nb_open)
+                idx = np.argwhere(ghostable & _neighbour_open(b, a, s))
                 nb = idx.copy()
                 nb[:, a] += s
                 rows.append(np.ravel_multi_index(tuple((idx + NG).T), shp))
