@@ -11,7 +11,7 @@ side force and rolling moment must vanish), ``window60`` a 4x longer averaging w
 the lateral loads steady or wake scatter?), ``h22`` the 22 mm grid instead of 30 mm,
 ``staircase`` without wall ghosts (docs/flow_walls.md item 8); ``a+b`` combines
 variants. Prints
-Fy [N] and Mx [N m] (about the reference point; fans about their hubs) per part and the
+Fy [N], Mx and Mz [N m] (about the reference point; fans about their hubs) per part and the
 vehicle's totals; about 4-6 minutes per case on one core. Results of session 11:
 docs/lateral_trim.md.
 """
@@ -37,13 +37,13 @@ VARIANTS = {
 }
 
 
-def lateral_row(res) -> dict[str, tuple[float, float]]:
-    """{owner: (Fy [N], Mx [N m])} of a CaseResult, and the vehicle's total."""
-    rows = {n: (float(F[1]), float(M[0]))
+def lateral_row(res) -> dict[str, tuple[float, float, float]]:
+    """{owner: (Fy [N], Mx [N m], Mz [N m])} of a CaseResult, and the vehicle's total."""
+    rows = {n: (float(F[1]), float(M[0]), float(M[2]))
             for n, F, M in zip(res.fan_names, res.fan_force_b, res.fan_moment_b, strict=True)}
-    rows.update({n: (float(F[1]), float(M[0])) for n, F, M in
+    rows.update({n: (float(F[1]), float(M[0]), float(M[2])) for n, F, M in
                  zip(res.part_names, res.part_force_b, res.part_moment_b, strict=True)})
-    rows["total"] = (float(res.force_b[1]), float(res.moment_b[0]))
+    rows["total"] = (float(res.force_b[1]), float(res.moment_b[0]), float(res.moment_b[2]))
     return rows
 
 
@@ -73,9 +73,9 @@ def main(argv=None) -> int:
         print(f"{name}: h {s.h * 1e3:.0f} mm, {s.rotor_model}, window {s.window}, converged "
               f"{res.converged} after {res.n_updates} updates", flush=True)
     owners = list(next(iter(rows.values())))
-    print(f"{'Fy [N] / Mx [N m]':>18s} " + " ".join(f"{n:>16s}" for n in names))
+    print(f"{'Fy [N] / Mx / Mz [N m]':>22s} " + " ".join(f"{n:>24s}" for n in names))
     for o in owners:
-        print(f"{o:>18s} " + " ".join(f"{rows[n][o][0]:+7.3f} /{rows[n][o][1]:+7.3f}"
+        print(f"{o:>22s} " + " ".join("{:+7.3f} /{:+7.3f} /{:+7.3f}".format(*rows[n][o])
                                       for n in names))
     return 0
 

@@ -40,6 +40,9 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs" / "openfoam_reference"
 RUNS = ROOT / "runs" / "openfoam"
 W = 6000 * math.pi / 30
+#: the 20 k-cell mesh of the 6.1 m/s grid check (48 -> 12 mm on the ducts)
+TEST_MESH = dict(base_cell=0.096, box_levels=(1, 2), body_level=2, duct_level=3, rotor_level=3,
+                 stl_cell=0.006)
 #: name -> (CaseOptions keywords, the equivalent command line)
 CASES = {
     "d1a_tunnel_6.1": (dict(speed=6.1, tunnel=True, iterations=250, write_every=25),
@@ -55,11 +58,56 @@ CASES = {
                               "ductuav export openfoam --rpm 6000 --speed 6.1 --tunnel "
                               "--duct-level 5 --stl-cell 0.002 --iterations 200 --out DIR"),
     "d1a_tunnel_6.1_test_mesh": (dict(speed=6.1, tunnel=True, iterations=200, write_every=25,
-                                      base_cell=0.096, box_levels=(1, 2), body_level=2,
-                                      duct_level=3, rotor_level=3, stl_cell=0.006),
+                                      **TEST_MESH),
                                  "ductuav export openfoam --rpm 6000 --speed 6.1 --tunnel "
                                  "--base-cell 0.096 --body-level 2 --duct-level 3 "
                                  "--rotor-level 3 --stl-cell 0.006 --iterations 200 --out DIR"),
+    # issue 14 rung 6 (a): the steady 18.3 m/s case oscillates (period ~75 iterations, lift
+    # 6.4-16.4 N), so its mean is no reference. The same case in time (pimpleFoam URANS,
+    # k-omega SST, PISO: Courant < 1 at the lips' ~2 V on the finest cells), from the uniform
+    # stream, 0.4 s (about two flow-throughs of the 3.4 m tunnel), averaged over the second
+    # half; on the test mesh (12 mm on the ducts) and a coarse one (6 mm), with the steady
+    # solve on the test mesh for a like-for-like look at what time accuracy changes.
+    "d1a_tunnel_18.3_test_mesh": (dict(speed=18.3, tunnel=True, iterations=300, write_every=25,
+                                       **TEST_MESH),
+                                  "ductuav export openfoam --rpm 6000 --speed 18.3 --tunnel "
+                                  "--base-cell 0.096 --body-level 2 --duct-level 3 "
+                                  "--rotor-level 3 --stl-cell 0.006 --iterations 300 --out DIR"),
+    "d1a_tunnel_18.3_test_mesh_urans": (dict(speed=18.3, tunnel=True, iterations=1600,
+                                             write_every=200, transient=True, delta_t=2.5e-4,
+                                             **TEST_MESH),
+                                        "the test mesh case above, transient (CaseOptions("
+                                        "transient=True, delta_t=2.5e-4), 1600 steps)"),
+    "d1a_tunnel_18.3_coarse_urans": (dict(speed=18.3, tunnel=True, iterations=3200,
+                                          write_every=400, transient=True, delta_t=1.25e-4,
+                                          body_level=2, duct_level=3, rotor_level=3),
+                                     "CaseOptions(speed=18.3, tunnel=True, body_level=2, "
+                                     "duct_level=3, rotor_level=3, transient=True, "
+                                     "delta_t=1.25e-4, iterations=3200): 6 mm on the ducts"),
+    # rung 5 of issue 14 below the vehicle: the two ducted fans without the body (export
+    # --geometry ducts), so that the two solvers' duct inlets are compared without the
+    # notional fuselage between them
+    "d1a_ducts_tunnel_18.3": (dict(speed=18.3, tunnel=True, iterations=300, write_every=25,
+                                   geometry="ducts"),
+                              "ductuav export openfoam --rpm 6000 --speed 18.3 --tunnel "
+                              "--geometry ducts --iterations 300 --out DIR"),
+    "d1a_ducts_tunnel_18.3_test_mesh": (dict(speed=18.3, tunnel=True, iterations=300,
+                                             write_every=25, geometry="ducts", **TEST_MESH),
+                                        "the case above on the test mesh"),
+    "d1a_ducts_tunnel_6.1": (dict(speed=6.1, tunnel=True, iterations=300, write_every=25,
+                                  geometry="ducts"),
+                             "ductuav export openfoam --rpm 6000 --speed 6.1 --tunnel "
+                             "--geometry ducts --iterations 300 --out DIR"),
+    "d1a_tunnel_18.3_fans_off": (dict(speed=18.3, tunnel=True, iterations=300, write_every=25,
+                                      rotors=False),
+                                 "ductuav export openfoam --speed 18.3 --tunnel --fans-off "
+                                 "--iterations 300 --out DIR (the vehicle's walls alone)"),
+    "d1a_tunnel_18.3_fans_off_test_mesh_urans": (dict(speed=18.3, tunnel=True, rotors=False,
+                                                      iterations=1600, write_every=200,
+                                                      transient=True, delta_t=2.5e-4,
+                                                      **TEST_MESH),
+                                                 "the fans-off case on the test mesh, "
+                                                 "transient as d1a_tunnel_18.3_test_mesh_urans"),
 }
 #: the bare rings of the flow-walls ladder (``ductuav.canonical.flow_cases.ring_case``'s
 #: shape and stream: mid-wall D 0.267 m, chord 0.10 m, 10 m/s, no fan): name -> (wall

@@ -13,7 +13,13 @@ import tempfile
 from dataclasses import replace
 
 from ..io import dumps_json
-from .args import add_operating_point_options, add_table_mismatch_option, finite_float, int_in
+from .args import (
+    add_operating_point_options,
+    add_table_mismatch_option,
+    add_wall_lateral_option,
+    finite_float,
+    int_in,
+)
 
 #: mesh presets of ``solve --backend openfoam --grid``: (base cell [m], box levels, body,
 #: duct, rotor level, STL lattice [m]); "coarse" is the export's default
@@ -141,7 +147,8 @@ def cmd_export_jsbsim(args) -> int:
     opt = ExportOptions(name=args.name)
     check_export_dir(args.out, args.force)                     # before the work
     model = load_flight_model(args.table, args.vehicle,
-                              accept_table_mismatch=args.accept_table_mismatch)
+                              accept_table_mismatch=args.accept_table_mismatch,
+                              wall_lateral=args.wall_lateral)
     rec = write_aircraft(model, args.out, opt, force=args.force)
     out = {"aircraft": f"{args.out}/aircraft/{rec['name']}/{rec['name']}.xml",
            "spline_error_rel": rec["spline_error_rel"]}
@@ -169,7 +176,8 @@ def cmd_jsbsim_run(args) -> int:
     out = check_out_dir(args.out).absolute()                   # before the work
     sc = load_scenario(args.scenario)
     model = load_flight_model(args.table or sc.table, args.vehicle,
-                              accept_table_mismatch=args.accept_table_mismatch)
+                              accept_table_mismatch=args.accept_table_mismatch,
+                              wall_lateral=args.wall_lateral)
     with contextlib.ExitStack() as stack:
         run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
     summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1), "dt_s": sc.dt,
@@ -200,7 +208,8 @@ def cmd_jsbsim_trim(args) -> int:
     from ..dynamics.vehicle_model import load_flight_model
     from ..export.jsbsim_fly import check_trim
     model = load_flight_model(args.table, args.vehicle,
-                              accept_table_mismatch=args.accept_table_mismatch)
+                              accept_table_mismatch=args.accept_table_mismatch,
+                              wall_lateral=args.wall_lateral)
     with contextlib.ExitStack() as stack:
         c = check_trim(model, _aircraft_dir(args, model, stack), args.speed,
                        climb=math.radians(args.climb_deg))
@@ -216,6 +225,7 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
     sp.add_argument("--table", help="aero table (default: the shipped one)")
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     add_table_mismatch_option(sp)
+    add_wall_lateral_option(sp)
     sp.add_argument("--name", default="d1a", help="aircraft name (default %(default)s)")
     sp.add_argument("--out", required=True, help="output folder (created; see --force)")
     sp.add_argument("--force", action="store_true", help="replace a non-empty --out")
@@ -243,5 +253,6 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
         p.add_argument("--table", help="aero table (default: the shipped one)")
         p.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
         add_table_mismatch_option(p)
+        add_wall_lateral_option(p)
         p.add_argument("--json", action="store_true", help="print JSON")
         p.set_defaults(func=cmd_jsbsim_run if name == "run" else cmd_jsbsim_trim)

@@ -23,6 +23,11 @@ Loads (all about the CG, body axes)
   tau the whole ducted-fan unit turns about its hub: it is evaluated with the velocity in its
   hub axes, v_h = C_bh^T v_air, and its loads are turned back, F_b = C_bh F_h, C_bh = R_y(-tau).
   Counter-rotating aero torques are the table's per-fan Mz (they cancel only at equal RPM).
+  By default (``wall_lateral="symmetric"``) the walls' (ducts', body's) side force, rolling and
+  yawing moments are 0, as in a mirror-symmetric flow at zero sideslip: on the 30 mm table
+  they are a broken symmetry of the grid (a uniform disk, which has no swirl, gets +3.2 N of
+  side force at mu 0.15, AoA -50 deg, and 0.000 N at 22 mm; ``docs/lateral_trim.md``).
+  ``wall_lateral="table"`` flies them as tabulated.
 * **Exit vanes** (notional, no data): per duct the vanes turn the jet by delta_i; by momentum
   theory with exit velocity V_jet = sqrt(2 T / (rho A)) and mass flow mdot = rho A V_jet / 2
   (an ideal ducted fan of exit area ratio 1/2, so that mdot V_jet = T)::
@@ -128,12 +133,19 @@ class Effectors:
                               "outside [0, 30]")
 
 
+#: the walls' lateral table loads: "symmetric" (set to 0, :meth:`AeroTable.with_symmetric_walls`;
+#: the default) or "table" (as tabulated)
+WALL_LATERAL = ("symmetric", "table")
+
+
 class FlightModel:
     """The vehicle's equations of motion as casadi Functions (built once).
 
     vehicle: :class:`ductuav.vehicle.Vehicle` (fans "front", "aft"); table:
     :class:`ductuav.tables.AeroTable`; rho [kg/m^3] (default the table's); g [m/s^2];
-    k_q [1/s] quaternion-norm correction gain; rpm_sharpness [RPM] of the command saturation.
+    k_q [1/s] quaternion-norm correction gain; rpm_sharpness [RPM] of the command saturation;
+    wall_lateral: :data:`WALL_LATERAL` (the default "symmetric": the ducts' and body's side
+    force, rolling and yawing moments of the table are taken as 0, the fans' as tabulated).
 
     Attributes: ``f`` casadi Function (x, u, wind_b) -> xdot; ``outputs_fn`` (x, u, wind_b) ->
     the named outputs (:attr:`OUTPUT_NAMES`); limits ``omega_min``, ``omega_max`` [rad/s].
@@ -149,7 +161,8 @@ class FlightModel:
     accepted_table_mismatch: tuple[str, ...] = ()
 
     def __init__(self, vehicle, table, *, effectors: Effectors | None = None, rho=None,
-                 g: float = G0, k_q: float = 1.0, rpm_sharpness: float = 20.0):
+                 g: float = G0, k_q: float = 1.0, rpm_sharpness: float = 20.0,
+                 wall_lateral: str = "symmetric"):
         names = tuple(f.name for f in vehicle.fans)
         if names != ("front", "aft"):
             raise ConfigError(f"{vehicle.source}: the flight model needs fans 'front', 'aft', "
@@ -163,7 +176,11 @@ class FlightModel:
         if abs(table.radius - vehicle.rotor.radius) > 1e-9:
             raise ConfigError(f"{table.source}: table rotor radius {table.radius} m differs "
                               f"from the vehicle file's {vehicle.rotor.radius} m")
-        self.vehicle, self.table = vehicle, table
+        if wall_lateral not in WALL_LATERAL:
+            raise ConfigError(f"wall_lateral = {wall_lateral!r}; use one of {WALL_LATERAL}")
+        self.wall_lateral = wall_lateral
+        self.vehicle = vehicle
+        self.table = table.with_symmetric_walls() if wall_lateral == "symmetric" else table
         self.effectors = effectors or Effectors()
         self.rho = float(table.rho if rho is None else rho)
         self.g = float(g)

@@ -54,7 +54,7 @@ mu >= mu_b: grid values are untouched, and d c / d(mu_x, mu_z) at rest = (a, b).
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import casadi as ca
@@ -168,6 +168,19 @@ class AeroTable:
             return self.channels.index(name)
         except ValueError:
             raise KeyError(f"no channel {name!r}; channels: {', '.join(self.channels)}") from None
+
+    def with_symmetric_walls(self) -> AeroTable:
+        """This table with the walls' (every part's, not the fans') side force, rolling and
+        yawing moment set to 0: the loads of a mirror-symmetric flow about the plane of
+        symmetry at zero sideslip. The fans keep theirs (swirl, advancing / retreating side,
+        counter-rotating torques). For a table whose wall lateral loads are a broken symmetry
+        of the grid (``docs/lateral_trim.md``); the file is not changed."""
+        data = self.data.copy()
+        for i, name in enumerate(self.channels):
+            owner, _, quantity = name.rpartition("_")
+            if owner in self.part_names and quantity in ("Fy", "Mx", "Mz"):
+                data[..., i] = 0.0
+        return replace(self, data=data)
 
     def grid_values(self) -> dict[str, np.ndarray]:
         """Coefficient arrays (nmu, nalpha, nk) by channel name (views of ``data``)."""

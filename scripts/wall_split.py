@@ -1,0 +1,224 @@
+"""Our solver beside the OpenFOAM RANS of the same geometry, wall by wall: where does the
+vertical force of the walls come from (issue 14, rung 6 (a))?
+
+    python scripts/wall_split.py --speeds 6.1 18.3 --h-mm 30 22 [--geometry ducts]
+        [--fans-off] [--json F]
+    python scripts/wall_split.py --line --speeds 18.3 --h-mm 22   # + the centreline C_p
+
+Each case: 6000 RPM, AoA 0, in the tunnel (both solvers' common domain), our default case
+settings at grid h. Every part's load is split at the walls' mid-height (z_top + chord / 2)
+into its top half (inlet lips, top surface) and its bottom half (exits, bottom surface), as
+the sum of the OpenFOAM bands above and below the same height (``forces_bands``, 1 cm bands
+from z_top). Printed per case: lift, drag, fan thrust, the walls' lift on top and bottom,
+and the OpenFOAM case of the same geometry and speed where its summary is in
+``docs/openfoam_reference/`` (``python scripts/openfoam_reference.py run NAME``).
+``--fans-off``: a uniform disk of 1 uN per fan (our "no fan"; the RANS case has no source).
+``--json`` keeps finished cases (atomic write after each); a rerun skips them.
+``--line``: also the pressure coefficient along the centreline (|y| < 12 mm) in the first
+cell above the top surface and below the bottom surface, in 22 mm bins of x, ours beside the
+OpenFOAM case's (its latest time converted to ASCII in ``runs/openfoam/NAME/ascii``: needs
+OpenFOAM and the case folder), both relative to the pressure 0.8-1.1 m ahead of the vehicle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import ductuav.coupling.case as case_module
+from ductuav.air import RHO
+from ductuav.coupling.case import CaseSettings, case_grid, solve_case
+from ductuav.errors import DuctUAVError
+from ductuav.export.openfoam_results import FOAM_BASHRC
+from ductuav.flow.geometry import Geometry
+from ductuav.flow.grid import NG
+from ductuav.flow.solver import DEFAULT_THREADS
+from ductuav.io import write_text_atomic
+from ductuav.vehicle import load_vehicle
+
+ROOT = Path(__file__).resolve().parents[1]
+FOAM = ROOT / "docs" / "openfoam_reference"
+RUNS = ROOT / "runs" / "openfoam"
+BINS = np.arange(-0.451, 0.452, 0.022)     # x bins of the centreline lines [m]
+
+
+class HalfSplit(Geometry):
+    """The vehicle's geometry with each part split at mid-height: parts ``<part>_top`` and
+    ``<part>_bot`` (the shape, and so the flow, unchanged)."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.z_split = self.z_top + 0.5 * self.chord
+        self.part_names = tuple(f"{n}_{s}" for n in self.part_names for s in ("top", "bot"))
+
+    def part_index(self, points):
+        whole = super().part_index(points).astype(np.int16)
+        low = (np.asarray(points)[..., 2] >= self.z_split).astype(np.int16)
+        return (2 * whole + low).astype(np.int8)
+
+
+def ours(speed: float, h: float, geometry: str, fans_off: bool, threads: int,
+         with_line: bool = False) -> dict:
+    """One tunnel case of our solver with the half-split walls (``with_line``: and its
+    centreline C_p, :func:`surface_line`)."""
+    fan = {"rotor_model": "uniform", "uniform_thrust": 1e-6} if fans_off else {}
+    settings = CaseSettings(h=h, domain="tunnel", geometry=geometry, **fan)
+    saved, case_module.Geometry = case_module.Geometry, HalfSplit
+    try:
+        t0 = time.perf_counter()
+        res, state = solve_case(load_vehicle(), 6000, 6000, speed, 0.0, settings,
+                                threads=threads)
+    finally:
+        case_module.Geometry = saved
+    extra = {}
+    if with_line:
+        g = case_grid(load_vehicle(), settings)
+        X = np.stack(np.meshgrid(*g.coords(None), indexing="ij"), -1).reshape(-1, 3)
+        p = state["p"][NG:-NG, NG:-NG, NG:-NG].reshape(-1) / RHO
+        extra["line"] = surface_line(X, p, speed)
+    up = {n: float(-f[2]) for n, f in zip(res.part_names, res.part_force_b, strict=True)}
+    return {"lift_N": res.lift, "drag_N": res.drag, "thrust_N": [float(t) for t in res.thrust],
+            "walls_top_N": sum(v for n, v in up.items() if n.endswith("_top")),
+            "walls_bot_N": sum(v for n, v in up.items() if n.endswith("_bot")),
+            "part_lift_N": up, "converged": bool(res.converged), "updates": res.n_updates,
+            "wall_s": time.perf_counter() - t0, **extra}
+
+
+def surface_line(X: np.ndarray, p: np.ndarray, speed: float) -> dict:
+    """Centreline C_p over the vehicle: per x bin of :data:`BINS` the cell nearest the top
+    surface from above and the bottom surface from below (cell centres ``X`` (n, 3), kinematic
+    pressure ``p`` (n,)), relative to the mean pressure 0.8-1.1 m ahead; NaN where the bin has
+    no cell over a surface (a bore)."""
+    geo = Geometry.from_vehicle(load_vehicle())
+    q = 0.5 * speed * speed
+    ahead = (X[:, 0] > 0.8) & (X[:, 0] < 1.1) & (np.abs(X[:, 1]) < 0.06) \
+        & (np.abs(X[:, 2] - 0.5 * (geo.z_top + geo.z_bot)) < 0.06)
+    ref = float(p[ahead].mean())
+    mid = np.abs(X[:, 1]) < 0.012
+    inside = geo.sdf(np.column_stack([X[:, 0], X[:, 1], np.full(len(X), 0.5 * (geo.z_top
+                                                                            + geo.z_bot))])) < 0
+    top, bot = [], []
+    for a, b in zip(BINS[:-1], BINS[1:], strict=True):
+        m = mid & inside & (X[:, 0] >= a) & (X[:, 0] < b)
+        for out, side, pick in ((top, X[:, 2] < geo.z_top, np.argmax),
+                                (bot, X[:, 2] > geo.z_bot, np.argmin)):
+            i = np.flatnonzero(m & side)
+            if len(i) == 0:
+                out.append(float("nan"))
+                continue
+            z = X[i, 2]
+            near = i[np.abs(z - z[pick(z)]) < 1e-6]
+            out.append(float((p[near].mean() - ref) / q))
+    return {"x": [float(v) for v in 0.5 * (BINS[:-1] + BINS[1:])], "cp_top": top,
+            "cp_bot": bot}
+
+
+def foam_line(name: str, speed: float) -> dict | None:
+    """:func:`surface_line` of the OpenFOAM case ``name`` (latest time), or None when its
+    folder is absent."""
+    case = RUNS / name
+    if not (case / "system" / "controlDict").is_file():
+        return None
+    asc = case / "ascii"
+    if not (asc / "C").is_file():
+        script = (f". {FOAM_BASHRC} 2>/dev/null; cd {case} && T=$(foamListTimes -latestTime "
+                  "| tail -1) && postProcess -func writeCellCentres -time $T > /dev/null && "
+                  "sed -i 's/^writeFormat .*/writeFormat ascii;/' system/controlDict && "
+                  "foamFormatConvert -time $T > /dev/null; "
+                  "sed -i 's/^writeFormat .*/writeFormat binary;/' system/controlDict; "
+                  "mkdir -p ascii && cp $T/p $T/C ascii/")
+        if subprocess.run(["bash", "-c", script]).returncode != 0:
+            raise DuctUAVError(f"{case}: could not convert the latest time to ASCII")
+    return surface_line(read_internal(asc / "C", 3), read_internal(asc / "p", 1)[:, 0], speed)
+
+
+def read_internal(path: Path, ncomp: int) -> np.ndarray:
+    """The internalField of an ASCII OpenFOAM field file as (n, ncomp)."""
+    text = path.read_text()
+    m = re.search(r"internalField\s+nonuniform\s+List<\w+>\s*(\d+)\s*\(", text)
+    if m is None:
+        raise DuctUAVError(f"{path}: no nonuniform internalField")
+    n = int(m.group(1))
+    body = text[m.end():text.index("\n)", m.end())]
+    vals = np.array(body.replace("(", " ").replace(")", " ").split(), dtype=float)
+    return vals.reshape(n, ncomp)
+
+
+def print_lines(mine: dict, foam: dict | None) -> None:
+    print(f"    {'x [m]':>7s}  {'ours Cp top':>11s} {'bottom':>7s}" +
+          (f"  {'RANS Cp top':>11s} {'bottom':>7s}" if foam else ""))
+    for i, x in enumerate(mine["x"]):
+        row = f"    {x:+7.3f}  {mine['cp_top'][i]:+11.2f} {mine['cp_bot'][i]:+7.2f}"
+        if foam:
+            row += f"  {foam['cp_top'][i]:+11.2f} {foam['cp_bot'][i]:+7.2f}"
+        print(row)
+
+
+def foam_name(speed: float, geometry: str, fans_off: bool) -> str:
+    return (f"d1a_{'ducts_' if geometry == 'ducts' else ''}tunnel_{speed:g}"
+            + ("_fans_off" if fans_off else ""))
+
+
+def theirs(name: str) -> dict | None:
+    """The OpenFOAM summary ``name`` with its bands summed into the same two halves."""
+    path = FOAM / f"{name}.json"
+    if not path.is_file():
+        return None
+    r = json.loads(path.read_text())
+    bands = np.asarray(r["bands"].get("lift_N") or [], dtype=float)
+    half = len(bands) // 2
+    return {"status": r["status"], "cells": r["cells"], "lift_N": r["lift_N"],
+            "drag_N": r["drag_N"],
+            "thrust_N": [r.get("thrust_front_N", 0.0), r.get("thrust_aft_N", 0.0)],
+            "walls_top_N": float(bands[:half].sum()), "walls_bot_N": float(bands[half:].sum())}
+
+
+def line(label: str, r: dict) -> str:
+    T = r["thrust_N"]
+    return (f"  {label:40s} L {r['lift_N']:6.2f}  D {r['drag_N']:6.2f}  T {T[0]:5.2f} / "
+            f"{T[1]:5.2f}  walls top {r['walls_top_N']:+6.2f} bottom {r['walls_bot_N']:+6.2f} "
+            f"net {r['walls_top_N'] + r['walls_bot_N']:+6.2f}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speeds", type=float, nargs="+", default=[6.1, 18.3])
+    ap.add_argument("--h-mm", type=float, nargs="+", default=[30.0, 22.0])
+    ap.add_argument("--geometry", choices=("fuselage", "ducts"), default="fuselage")
+    ap.add_argument("--fans-off", action="store_true")
+    ap.add_argument("--threads", type=int, default=DEFAULT_THREADS)
+    ap.add_argument("--json", type=Path)
+    ap.add_argument("--line", action="store_true", help="also the centreline C_p")
+    args = ap.parse_args(argv)
+    done = json.loads(args.json.read_text()) if args.json and args.json.exists() else {}
+    for V in args.speeds:
+        name = foam_name(V, args.geometry, args.fans_off)
+        print(f"{args.geometry}, {V:g} m/s{', fans off' if args.fans_off else ''} "
+              "(lift, drag, thrust front / aft, walls' lift [N])")
+        ref = theirs(name)
+        if ref:
+            print(line(f"OpenFOAM {ref['cells'] / 1e3:.0f} k cells ({ref['status']})", ref))
+        for h_mm in args.h_mm:
+            key = f"{name}/{h_mm:g}mm"
+            if key not in done or (args.line and "line" not in done[key]):
+                done[key] = ours(V, 1e-3 * h_mm, args.geometry, args.fans_off, args.threads,
+                                 args.line)
+                if args.json:
+                    write_text_atomic(args.json, json.dumps(done, indent=1))
+            r = done[key]
+            conv = "" if r["converged"] else ", NOT CONVERGED"
+            print(line(f"ours {h_mm:g} mm ({r['updates']} updates{conv})", r), flush=True)
+            if args.line:
+                print_lines(r["line"], foam_line(name, V))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
