@@ -237,37 +237,35 @@ def test_cli_envelope_maps_the_region_and_its_edges(cli_model, tmp_path, capsys)
     assert run_command(bad) == 2 and "--climbs-deg" in capsys.readouterr().err
 
 
-def test_symmetric_walls_zero_the_walls_lateral_channels_only(shipped):
-    """``wall_lateral="symmetric"`` (the default) sets the ducts' and body's Fy, Mx, Mz to 0
-    and leaves every other channel, the fans' lateral ones included, as the file has it."""
+def test_symmetric_body_zeroes_the_body_lateral_channels_only(shipped):
+    """``body_lateral="symmetric"`` (the default) sets the body's Fy, Mx, Mz to 0 and leaves
+    every other channel, the fans' and ducts' lateral ones included, as the file has it."""
     from ductuav.io import provenance
     from ductuav.tables import load_table
     raw = load_table(shipped.table.source)
     sym = shipped.table
-    assert shipped.wall_lateral == provenance(shipped)["wall_lateral"] == "symmetric"
-    zeroed = [c for c in raw.channels if c.rpartition("_")[0] in raw.part_names
-              and c.rpartition("_")[2] in ("Fy", "Mx", "Mz")]
-    assert len(zeroed) == 3 * len(raw.part_names) == 9
+    assert shipped.body_lateral == provenance(shipped)["body_lateral"] == "symmetric"
+    zeroed = ("body_Fy", "body_Mx", "body_Mz")
     for i, c in enumerate(raw.channels):
         if c in zeroed:
             assert np.all(sym.data[..., i] == 0.0) and np.any(raw.data[..., i] != 0.0), c
         else:
             assert np.array_equal(sym.data[..., i], raw.data[..., i]), c
-    with pytest.raises(ConfigError, match="wall_lateral = 'mirror'.*symmetric"):
-        load_flight_model(shipped.table.source, wall_lateral="mirror")
+    with pytest.raises(ConfigError, match="body_lateral = 'mirror'.*symmetric"):
+        load_flight_model(shipped.table.source, body_lateral="mirror")
 
 
-def test_with_symmetric_walls_the_level_trim_hardly_banks(shipped):
-    """With only the fans' lateral loads (|Fy| < 0.3 N on a 19 N vehicle, their rolling
-    moments cancelling between the counter-rotating fans) the 10 m/s level trim flies within
-    3 deg of wings level on vanes within 3 deg. The table's own wall loads stay available
-    (``wall_lateral="table"``; on the 30 mm table that trim banks -26 deg on the grid's broken
-    symmetry, docs/lateral_trim.md)."""
+def test_with_a_symmetric_body_the_level_trim_banks_little(shipped):
+    """Without the body's broken-symmetry side force the 10 m/s level trim flies within 5 deg
+    of wings level on common vanes within 3 deg (the ducts' lateral loads, under 1.2 N, are
+    what is left to trim). The table's body loads stay available (``body_lateral="table"``;
+    on the 30 mm table that trim banks -26 deg on 16.6 deg of common vane,
+    docs/lateral_trim.md)."""
     from ductuav.dynamics.trim import trim_point
     t = trim_point(shipped, 10.0)
-    assert t.converged and abs(np.degrees(t.phi)) < 3.0 and abs(np.degrees(t.vane_common)) < 3.0
+    assert t.converged and abs(np.degrees(t.phi)) < 5.0 and abs(np.degrees(t.vane_common)) < 3.0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        raw = load_flight_model(shipped.table.source, wall_lateral="table")
-    assert raw.wall_lateral == "table"
+        raw = load_flight_model(shipped.table.source, body_lateral="table")
+    assert raw.body_lateral == "table"
     assert trim_point(raw, 10.0).converged

@@ -73,7 +73,7 @@ def provenance(model) -> dict:
             "table_content_sha256": tab.attrs.get("content_sha256", ""),
             "vehicle": model.vehicle.source, "vehicle_sha256": model.vehicle.sha256,
             "accepted_table_mismatch": list(getattr(model, "accepted_table_mismatch", ())),
-            "wall_lateral": getattr(model, "wall_lateral", "table"),
+            "body_lateral": getattr(model, "body_lateral", "table"),
             "air_density_kg_m3": float(getattr(model, "rho", tab.rho))}
 
 

@@ -79,16 +79,16 @@ def add_flight_model_options(parser, table_help: str = "aero table (default: "
     parser.add_argument("--table", help=table_help)
     parser.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     add_table_mismatch_option(parser)
-    add_wall_lateral_option(parser)
+    add_body_lateral_option(parser)
     add_air_options(parser)
 
 
-def add_wall_lateral_option(parser) -> None:
-    """``--wall-lateral symmetric|table``: the walls' lateral table loads (FlightModel's
-    ``wall_lateral``; recorded in run.json)."""
-    parser.add_argument("--wall-lateral", choices=("symmetric", "table"), default="symmetric",
-                        help="the ducts' and body's side force, rolling and yawing moments: "
-                             "0 as in a mirror-symmetric flow (default), or as tabulated")
+def add_body_lateral_option(parser) -> None:
+    """``--body-lateral symmetric|table``: the body's lateral table loads (FlightModel's
+    ``body_lateral``; recorded in run.json)."""
+    parser.add_argument("--body-lateral", choices=("symmetric", "table"), default="symmetric",
+                        help="the body's side force, rolling and yawing moments: 0 as in a "
+                             "mirror-symmetric flow (default), or as tabulated")
 
 
 def flight_model(args, table=None):
@@ -97,7 +97,7 @@ def flight_model(args, table=None):
     from ..dynamics.vehicle_model import load_flight_model
     return load_flight_model(args.table or table, args.vehicle,
                              accept_table_mismatch=args.accept_table_mismatch,
-                             rho=air_density(args), wall_lateral=args.wall_lateral)
+                             rho=air_density(args), body_lateral=args.body_lateral)
 
 
 def add_air_options(parser) -> None:

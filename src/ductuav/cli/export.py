@@ -14,9 +14,9 @@ from dataclasses import replace
 
 from ..io import dumps_json
 from .args import (
+    add_body_lateral_option,
     add_operating_point_options,
     add_table_mismatch_option,
-    add_wall_lateral_option,
     finite_float,
     int_in,
 )
@@ -148,7 +148,7 @@ def cmd_export_jsbsim(args) -> int:
     check_export_dir(args.out, args.force)                     # before the work
     model = load_flight_model(args.table, args.vehicle,
                               accept_table_mismatch=args.accept_table_mismatch,
-                              wall_lateral=args.wall_lateral)
+                              body_lateral=args.body_lateral)
     rec = write_aircraft(model, args.out, opt, force=args.force)
     out = {"aircraft": f"{args.out}/aircraft/{rec['name']}/{rec['name']}.xml",
            "spline_error_rel": rec["spline_error_rel"]}
@@ -177,7 +177,7 @@ def cmd_jsbsim_run(args) -> int:
     sc = load_scenario(args.scenario)
     model = load_flight_model(args.table or sc.table, args.vehicle,
                               accept_table_mismatch=args.accept_table_mismatch,
-                              wall_lateral=args.wall_lateral)
+                              body_lateral=args.body_lateral)
     with contextlib.ExitStack() as stack:
         run, tr = fly_scenario(sc, _aircraft_dir(args, model, stack), model)
     summary = {"scenario": str(args.scenario), "steps": int(run.t.size - 1), "dt_s": sc.dt,
@@ -209,7 +209,7 @@ def cmd_jsbsim_trim(args) -> int:
     from ..export.jsbsim_fly import check_trim
     model = load_flight_model(args.table, args.vehicle,
                               accept_table_mismatch=args.accept_table_mismatch,
-                              wall_lateral=args.wall_lateral)
+                              body_lateral=args.body_lateral)
     with contextlib.ExitStack() as stack:
         c = check_trim(model, _aircraft_dir(args, model, stack), args.speed,
                        climb=math.radians(args.climb_deg))
@@ -225,7 +225,7 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
     sp.add_argument("--table", help="aero table (default: the shipped one)")
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     add_table_mismatch_option(sp)
-    add_wall_lateral_option(sp)
+    add_body_lateral_option(sp)
     sp.add_argument("--name", default="d1a", help="aircraft name (default %(default)s)")
     sp.add_argument("--out", required=True, help="output folder (created; see --force)")
     sp.add_argument("--force", action="store_true", help="replace a non-empty --out")
@@ -253,6 +253,6 @@ def add_jsbsim_parsers(subparsers, export_sub) -> None:
         p.add_argument("--table", help="aero table (default: the shipped one)")
         p.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
         add_table_mismatch_option(p)
-        add_wall_lateral_option(p)
+        add_body_lateral_option(p)
         p.add_argument("--json", action="store_true", help="print JSON")
         p.set_defaults(func=cmd_jsbsim_run if name == "run" else cmd_jsbsim_trim)

@@ -9,7 +9,7 @@ import argparse
 import sys
 
 from ..io import check_out_dir, dumps_json, result_folder
-from .args import EXIT_FAILED, add_table_mismatch_option, add_wall_lateral_option, int_in
+from .args import EXIT_FAILED, add_body_lateral_option, add_table_mismatch_option, int_in
 
 
 def cmd_optimize(args) -> int:
@@ -31,7 +31,7 @@ def _optimize(args, rrd) -> int:
         prob = prob.with_intervals(args.intervals)
     model = load_flight_model(args.table or prob.table, args.vehicle,
                               accept_table_mismatch=args.accept_table_mismatch,
-                              wall_lateral=args.wall_lateral)
+                              body_lateral=args.body_lateral)
     failed = None
     try:
         res = solve_transition(model, prob, same_time=not args.no_same_time,
@@ -122,7 +122,7 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                                     "aero_tables/d1a_default.nc)")
     sp.add_argument("--vehicle", help="vehicle TOML (default: bundled D1A)")
     add_table_mismatch_option(sp)
-    add_wall_lateral_option(sp)
+    add_body_lateral_option(sp)
     sp.add_argument("--intervals", type=int_in(4, 2000),
                     help="mesh intervals N (overrides the file)")
     sp.add_argument("--no-same-time", action="store_true",

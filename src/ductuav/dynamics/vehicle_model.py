@@ -23,11 +23,13 @@ Loads (all about the CG, body axes)
   tau the whole ducted-fan unit turns about its hub: it is evaluated with the velocity in its
   hub axes, v_h = C_bh^T v_air, and its loads are turned back, F_b = C_bh F_h, C_bh = R_y(-tau).
   Counter-rotating aero torques are the table's per-fan Mz (they cancel only at equal RPM).
-  By default (``wall_lateral="symmetric"``) the walls' (ducts', body's) side force, rolling and
-  yawing moments are 0, as in a mirror-symmetric flow at zero sideslip: on the 30 mm table
-  they are a broken symmetry of the grid (a uniform disk, which has no swirl, gets +3.2 N of
-  side force at mu 0.15, AoA -50 deg, and 0.000 N at 22 mm; ``docs/lateral_trim.md``).
-  ``wall_lateral="table"`` flies them as tabulated.
+  By default (``body_lateral="symmetric"``) the body's side force, rolling and yawing moments
+  are 0, as in a mirror-symmetric flow over it at zero sideslip; the fans' and ducts' lateral
+  loads are flown as tabulated. On the 30 mm table the body's are a broken symmetry of the
+  grid's wake at nose-down incidence (mu 0.15, AoA -50 deg: body Fy +3.86 N at 30 mm, +0.42 N
+  at 22 mm; with a uniform disk, which has no swirl, +3.79 N and 0.000 N), where the ducts'
+  agree between the grids within 0.3 N (``docs/lateral_trim.md``, session 15).
+  ``body_lateral="table"`` flies the body's as tabulated.
 * **Exit vanes** (notional, no data): per duct the vanes turn the jet by delta_i; by momentum
   theory with exit velocity V_jet = sqrt(2 T / (rho A)) and mass flow mdot = rho A V_jet / 2
   (an ideal ducted fan of exit area ratio 1/2, so that mdot V_jet = T)::
@@ -133,9 +135,9 @@ class Effectors:
                               "outside [0, 30]")
 
 
-#: the walls' lateral table loads: "symmetric" (set to 0, :meth:`AeroTable.with_symmetric_walls`;
-#: the default) or "table" (as tabulated)
-WALL_LATERAL = ("symmetric", "table")
+#: the body's lateral table loads: "symmetric" (0, :meth:`AeroTable.with_symmetric_body`; the
+#: default) or "table" (as tabulated)
+BODY_LATERAL = ("symmetric", "table")
 
 
 class FlightModel:
@@ -144,8 +146,8 @@ class FlightModel:
     vehicle: :class:`ductuav.vehicle.Vehicle` (fans "front", "aft"); table:
     :class:`ductuav.tables.AeroTable`; rho [kg/m^3] (default the table's); g [m/s^2];
     k_q [1/s] quaternion-norm correction gain; rpm_sharpness [RPM] of the command saturation;
-    wall_lateral: :data:`WALL_LATERAL` (the default "symmetric": the ducts' and body's side
-    force, rolling and yawing moments of the table are taken as 0, the fans' as tabulated).
+    body_lateral: :data:`BODY_LATERAL` (the default "symmetric": the body's side force,
+    rolling and yawing moments of the table are taken as 0; the fans' and ducts' as tabulated).
 
     Attributes: ``f`` casadi Function (x, u, wind_b) -> xdot; ``outputs_fn`` (x, u, wind_b) ->
     the named outputs (:attr:`OUTPUT_NAMES`); limits ``omega_min``, ``omega_max`` [rad/s].
@@ -162,7 +164,7 @@ class FlightModel:
 
     def __init__(self, vehicle, table, *, effectors: Effectors | None = None, rho=None,
                  g: float = G0, k_q: float = 1.0, rpm_sharpness: float = 20.0,
-                 wall_lateral: str = "symmetric"):
+                 body_lateral: str = "symmetric"):
         names = tuple(f.name for f in vehicle.fans)
         if names != ("front", "aft"):
             raise ConfigError(f"{vehicle.source}: the flight model needs fans 'front', 'aft', "
@@ -176,11 +178,11 @@ class FlightModel:
         if abs(table.radius - vehicle.rotor.radius) > 1e-9:
             raise ConfigError(f"{table.source}: table rotor radius {table.radius} m differs "
                               f"from the vehicle file's {vehicle.rotor.radius} m")
-        if wall_lateral not in WALL_LATERAL:
-            raise ConfigError(f"wall_lateral = {wall_lateral!r}; use one of {WALL_LATERAL}")
-        self.wall_lateral = wall_lateral
+        if body_lateral not in BODY_LATERAL:
+            raise ConfigError(f"body_lateral = {body_lateral!r}; use one of {BODY_LATERAL}")
+        self.body_lateral = body_lateral
         self.vehicle = vehicle
-        self.table = table.with_symmetric_walls() if wall_lateral == "symmetric" else table
+        self.table = table.with_symmetric_body() if body_lateral == "symmetric" else table
         self.effectors = effectors or Effectors()
         self.rho = float(table.rho if rho is None else rho)
         self.g = float(g)

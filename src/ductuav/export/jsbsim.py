@@ -656,7 +656,7 @@ def aircraft_files(model, opt: ExportOptions) -> tuple[dict[str, str], dict]:
               "table_data_sha256": tab.attrs.get("data_sha256", ""),
               "vehicle": model.vehicle.source, "vehicle_sha256": model.vehicle.sha256,
               "accepted_table_mismatch": list(model.accepted_table_mismatch),
-              "wall_lateral": getattr(model, "wall_lateral", "table"),
+              "body_lateral": getattr(model, "body_lateral", "table"),
               "spline_error_rel": err}
     d = f"aircraft/{opt.name}/"
     files = {d + f"{opt.name}.xml": _xml_text(_main_file(model, opt.name)),

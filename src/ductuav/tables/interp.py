@@ -169,17 +169,15 @@ class AeroTable:
         except ValueError:
             raise KeyError(f"no channel {name!r}; channels: {', '.join(self.channels)}") from None
 
-    def with_symmetric_walls(self) -> AeroTable:
-        """This table with the walls' (every part's, not the fans') side force, rolling and
-        yawing moment set to 0: the loads of a mirror-symmetric flow about the plane of
-        symmetry at zero sideslip. The fans keep theirs (swirl, advancing / retreating side,
-        counter-rotating torques). For a table whose wall lateral loads are a broken symmetry
-        of the grid (``docs/lateral_trim.md``); the file is not changed."""
+    def with_symmetric_body(self) -> AeroTable:
+        """This table with the body's side force, rolling and yawing moment set to 0, the
+        loads of a mirror-symmetric flow over the body at zero sideslip; the fans and the
+        ducts keep theirs (swirl, advancing / retreating side, counter-rotating torques). For a
+        table whose body lateral loads are a broken symmetry of its grid's wake
+        (``docs/lateral_trim.md``). The file is not changed."""
         data = self.data.copy()
-        for i, name in enumerate(self.channels):
-            owner, _, quantity = name.rpartition("_")
-            if owner in self.part_names and quantity in ("Fy", "Mx", "Mz"):
-                data[..., i] = 0.0
+        for q in ("Fy", "Mx", "Mz"):
+            data[..., self.channel_index(f"body_{q}")] = 0.0
         return replace(self, data=data)
 
     def grid_values(self) -> dict[str, np.ndarray]:
