@@ -28,7 +28,7 @@ Loads (all about the CG, body axes)
   loads are flown as tabulated. On the 30 mm table the body's are a broken symmetry of the
   grid's wake at nose-down incidence (mu 0.15, AoA -50 deg: body Fy +3.86 N at 30 mm, +0.42 N
   at 22 mm; with a uniform disk, which has no swirl, +3.79 N and 0.000 N), where the ducts'
-  agree between the grids within 0.3 N (``docs/lateral_trim.md``, session 15).
+  agree between the grids within 0.1-0.45 N (``docs/lateral_trim.md``, session 15).
   ``body_lateral="table"`` flies the body's as tabulated.
 * **Exit vanes** (notional, no data): per duct the vanes turn the jet by delta_i; by momentum
   theory with exit velocity V_jet = sqrt(2 T / (rho A)) and mass flow mdot = rho A V_jet / 2
