@@ -293,13 +293,15 @@ def cmd_table(args) -> None:
         if "ring" in r:
             continue
         rp = r.get("residual_p")
+        v = {k: r.get(k, float("nan")) for k in (   # a ducts-alone case has no body, fans off
+            "thrust_front_N", "thrust_aft_N", "mdot_front_kg_s", "mdot_aft_kg_s",
+            "lift_body_N", "lift_front_duct_N", "lift_aft_duct_N")}   # no thrust
         rows.append(
             f"| {p.stem} | {r['status']} | {r['cells']} | {r['n_iterations']} | "
             f"{r['lift_N']:.2f} ({r['lift_band_N'][0]:.2f} .. {r['lift_band_N'][1]:.2f}) | "
-            f"{r['drag_N']:.2f} | {r['thrust_front_N']:.2f} / {r['thrust_aft_N']:.2f} | "
-            f"{r.get('mdot_front_kg_s', float('nan')):.3f} / "
-            f"{r.get('mdot_aft_kg_s', float('nan')):.3f} | "
-            f"{r['lift_body_N']:.2f} / {r['lift_front_duct_N']:.2f} / {r['lift_aft_duct_N']:.2f}"
+            f"{r['drag_N']:.2f} | {v['thrust_front_N']:.2f} / {v['thrust_aft_N']:.2f} | "
+            f"{v['mdot_front_kg_s']:.3f} / {v['mdot_aft_kg_s']:.3f} | "
+            f"{v['lift_body_N']:.2f} / {v['lift_front_duct_N']:.2f} / {v['lift_aft_duct_N']:.2f}"
             f" | {rp:.1e} | {r['mesh_log'].get('snappyHexMesh_clock_s') or 0:.0f} + "
             f"{r['wall_s']:.0f} | {periods(r)} |")
     table = ("\n".join(rows) + "\n\n" + BAND_HEAD + "\n".join(band_rows()) + "\n\n"

@@ -17,7 +17,8 @@ and the OpenFOAM case of the same geometry and speed where its summary is in
 ``--line``: also the pressure coefficient along the centreline (|y| < 12 mm) in the first
 cell above the top surface and below the bottom surface, in 22 mm bins of x, ours beside the
 OpenFOAM case's (its latest time converted to ASCII in ``runs/openfoam/NAME/ascii``: needs
-OpenFOAM and the case folder), both relative to the pressure 0.8-1.1 m ahead of the vehicle.
+OpenFOAM and the case folder), both relative to the pressure 0.6-0.72 m ahead of the
+reference point.
 """
 
 from __future__ import annotations
@@ -94,11 +95,12 @@ def ours(speed: float, h: float, geometry: str, fans_off: bool, threads: int,
 def surface_line(X: np.ndarray, p: np.ndarray, speed: float) -> dict:
     """Centreline C_p over the vehicle: per x bin of :data:`BINS` the cell nearest the top
     surface from above and the bottom surface from below (cell centres ``X`` (n, 3), kinematic
-    pressure ``p`` (n,)), relative to the mean pressure 0.8-1.1 m ahead; NaN where the bin has
+    pressure ``p`` (n,)), relative to the mean pressure 0.6-0.72 m ahead of the reference
+    point (our tunnel's inlet is 0.745 m ahead, OpenFOAM's 1.1 m); NaN where the bin has
     no cell over a surface (a bore)."""
     geo = Geometry.from_vehicle(load_vehicle())
     q = 0.5 * speed * speed
-    ahead = (X[:, 0] > 0.8) & (X[:, 0] < 1.1) & (np.abs(X[:, 1]) < 0.06) \
+    ahead = (X[:, 0] > 0.6) & (X[:, 0] < 0.72) & (np.abs(X[:, 1]) < 0.06) \
         & (np.abs(X[:, 2] - 0.5 * (geo.z_top + geo.z_bot)) < 0.06)
     ref = float(p[ahead].mean())
     mid = np.abs(X[:, 1]) < 0.012
