@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/ocp_bench.py [--table PATH | --notional] [--intervals 30 100]
                                              [--hessian limited-memory|exact]
+                                             [--body-lateral symmetric|table]
 
 Uses aero_tables/d1a_default.nc when it exists (or --table), otherwise (or with --notional)
 the notional test table of tests/test_dynamics.py built into a temporary folder. For each N it
@@ -56,13 +57,15 @@ def main(argv=None) -> int:
     ap.add_argument("--intervals", type=int, nargs="+", default=[30, 100])
     ap.add_argument("--hessian", choices=("limited-memory", "exact"), default=None)
     ap.add_argument("--problems", nargs="+", default=["transition", "back_transition"])
+    ap.add_argument("--body-lateral", choices=("symmetric", "table"), default="symmetric",
+                    help="FlightModel(body_lateral=) (default %(default)s)")
     ap.add_argument("--coarse", type=int, default=25,
                     help="also solve each N > this by mesh continuation from this N (0: off)")
     args = ap.parse_args(argv)
     from ductuav.dynamics import load_flight_model
     from ductuav.ocp import load_problem, solve_transition
     path, kind = _table(args.table, args.notional)
-    model = load_flight_model(path)
+    model = load_flight_model(path, body_lateral=args.body_lateral)
     print(f"table: {path} ({kind})")
     print("build_s / solve_s: fine mesh (+ coarse build + solve with continuation); dev: max "
           "re-simulation deviation open loop | closed loop (position m, pitch deg, roll deg)")
