@@ -257,7 +257,7 @@ def _monte_carlo(args) -> int:
     sc = load_scenario(args.scenario)
     mc.check_size(sc, args.monte_carlo)
     setup = mc.FlightSetup(args.table or sc.table, args.vehicle, args.accept_table_mismatch,
-                           air_density(args))
+                           air_density(args), args.body_lateral)
     model = mc.flight_model(setup)            # bad table / vehicle: named before any run
 
     def progress(done, n):

@@ -42,6 +42,7 @@ class FlightSetup:
     vehicle: str | None
     accept_table_mismatch: bool = False
     rho: float | None = None
+    body_lateral: str = "symmetric"
 
 
 @functools.lru_cache(maxsize=2)
@@ -49,7 +50,8 @@ def flight_model(setup: FlightSetup):
     """The FlightModel of a setup, built once per process."""
     from .vehicle_model import load_flight_model
     return load_flight_model(setup.table, setup.vehicle,
-                             accept_table_mismatch=setup.accept_table_mismatch, rho=setup.rho)
+                             accept_table_mismatch=setup.accept_table_mismatch, rho=setup.rho,
+                             body_lateral=setup.body_lateral)
 
 
 def draw(scenario, k: int, seed: int) -> tuple[dict, int | None]:
