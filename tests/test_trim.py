@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import warnings
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -138,6 +139,15 @@ def test_cli_sweep_writes_csv_and_png(table_path, tmp_path, capsys):
     assert {"speed_m_s", "theta_deg", "rpm_front", "power_W", "vane_common_deg"} <= set(head)
     assert len(csv) == 4
     assert (tmp_path / "sw" / "trim_sweep.png").stat().st_size > 1000
+    assert json.loads((tmp_path / "sw" / "run.json").read_text())["body_lateral"] == "symmetric"
+
+
+def test_cli_body_lateral_table_is_flown_and_recorded(table_path, tmp_path):
+    """``--body-lateral table`` reaches the flight model and run.json says so."""
+    args = build_parser().parse_args(["trim", "--sweep", "0:2:2", "--table", str(table_path),
+                                      "--body-lateral", "table", "--out", str(tmp_path / "sw")])
+    assert args.func(args) == 0
+    assert json.loads((tmp_path / "sw" / "run.json").read_text())["body_lateral"] == "table"
 
 
 def test_shipped_table_is_installed_intact_and_flyable():
@@ -253,6 +263,8 @@ def test_symmetric_body_zeroes_the_body_lateral_channels_only(shipped):
             assert np.array_equal(sym.data[..., i], raw.data[..., i]), c
     with pytest.raises(ConfigError, match="body_lateral = 'mirror'.*symmetric"):
         load_flight_model(shipped.table.source, body_lateral="mirror")
+    ducts = replace(raw, part_names=("front_duct", "aft_duct"))   # a table with no body
+    assert ducts.with_symmetric_body() is ducts
 
 
 def test_with_a_symmetric_body_the_level_trim_banks_little(shipped):

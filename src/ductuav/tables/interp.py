@@ -175,6 +175,8 @@ class AeroTable:
         ducts keep theirs (swirl, advancing / retreating side, counter-rotating torques). For a
         table whose body lateral loads are a broken symmetry of its grid's wake
         (``docs/lateral_trim.md``). The file is not changed."""
+        if "body" not in self.part_names:       # a table of the ducts alone: nothing to do
+            return self
         data = self.data.copy()
         for q in ("Fy", "Mx", "Mz"):
             data[..., self.channel_index(f"body_{q}")] = 0.0
