@@ -101,12 +101,56 @@ def test_bad_patches_are_named(patch, words):
         RefinedFlowSolver(coarse_grid(), SPHERE, V, [patch])
 
 
-def test_a_source_inside_a_patch_is_refused():
+def disk_source(grid):
+    """A down-blowing disk source of 1 N/m^3 x (1 + x) over 2 x 4 x 4 coarse w faces at the
+    box's centre, and a swirl on its u faces (a rotor's: both signs, no net force)."""
+    f = [np.zeros(grid.face_shape(c)) for c in range(3)]
+    f[2][13:17, 8:12, 10:12] = -1.0 - np.linspace(0, 1, 4)[:, None, None]
+    f[0][14:16, 8:12, 10:12] = np.array([1.0, -1.0])[:, None, None]
+    return f
+
+
+def test_a_source_on_a_patch_boundary_is_refused():
     s = RefinedFlowSolver(coarse_grid(), None, V, [BOX])
     f = [np.zeros(s.grid.face_shape(c)) for c in range(3)]
-    f[2][15, 10, 10] = 1.0                   # a coarse face inside the patch
-    with pytest.raises(ConfigError, match="patches carry no rotor sources"):
+    f[2][15, 10, 5] = 1.0                    # a w face on the patch's top boundary (z = -0.1)
+    with pytest.raises(ConfigError, match="boundary faces"):
         s.set_force(*f)
+
+
+def test_a_source_inside_a_patch_acts_on_the_fine_faces_with_its_force_and_moment():
+    """Each coarse face's density over the fine faces of its control volume: the total force
+    and its moment about the origin are the coarse ones (to round-off: the fine faces of a
+    control volume are symmetric about its coarse face)."""
+    s = RefinedFlowSolver(coarse_grid(), None, V, [BOX])
+    s.set_force(*disk_source(s.grid))
+    lv = s.levels[0]
+    F, M = np.zeros(3), np.zeros(3)
+    for c in range(3):
+        pts = lv.grid.points(c)
+        F[c] = lv.f[c].sum() * lv.grid.dV
+        Fc = np.zeros(pts.shape)
+        Fc[..., c] = lv.f[c] * lv.grid.dV
+        M += np.cross(pts, Fc).sum(axis=(0, 1, 2))
+    np.testing.assert_allclose(F, s.applied_force, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(M, s.applied_moment, rtol=1e-10, atol=1e-15)
+    assert np.count_nonzero(lv.f[2]) == 8 * np.count_nonzero(s.f[2]) + 4 * 16   # r^3 each,
+    # and the shared fine faces between the source's two rows of w faces (2 x 2 per coarse
+    # face pair, 16 pairs) take the mean
+
+
+def test_ratio_one_patch_with_a_source_reproduces_the_uniform_solver():
+    g = coarse_grid()
+    a = FlowSolver(g, None, V)
+    b = RefinedFlowSolver(g, None, V, [Patch(BOX.lo, BOX.hi, 1)])
+    for s in (a, b):
+        s.set_force(*disk_source(g))
+    dt = 0.5 * a.compute_dt()
+    for _ in range(30):
+        a.step(dt)
+        b.step(dt)
+    for c in range(3):
+        assert np.abs(a.fields()[c] - b.fields()[c]).max() < 1e-6, c
 
 
 def test_ratio_one_patch_reproduces_the_uniform_solver_with_wall_ghosts():

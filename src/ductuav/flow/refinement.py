@@ -27,8 +27,8 @@ with one time step (the fine level's CFL):
 Loads: the momentum removed on the blocked faces of both levels (the coarse level has none
 inside the patch), as in :mod:`solver`. What is not done: the advective fluxes through the
 patch boundary are not refluxed (the momentum crossing it is the coarse level's outside and
-the fine level's inside), the patch carries no rotor sources (a force in a covered cell is an
-error), ``cut_cells`` is refused (``wall_ghosts`` works on both levels) and
+the fine level's inside), a source on a patch's boundary faces is refused, ``cut_cells`` is
+refused (``wall_ghosts`` works on both levels) and
 :meth:`RefinedFlowSolver.state` holds the coarse level only.
 """
 
@@ -80,6 +80,25 @@ def _index_box(grid: Grid, patch: Patch):
                           f"{np.round(grid.lo, 4).tolist()} .. {np.round(grid.hi, 4).tolist()} m,"
                           f" h = {grid.h:g} m)")
     return i0, i1
+
+
+def _cv_weights(r: int, n_coarse: int, staggered: bool) -> np.ndarray:
+    """(n_fine, n_coarse) weights along one axis from coarse to fine values of a density:
+    cell-centred (``staggered`` False) each fine cell of the r in a coarse cell takes its
+    value; face-centred, the fine face at s / r of the way from coarse face q to q + 1 takes
+    face q's value below one half, q + 1's above, the mean at one half."""
+    if not staggered:
+        return np.kron(np.eye(n_coarse), np.ones((r, 1)))
+    W = np.zeros((r * (n_coarse - 1) + 1, n_coarse))
+    for m in range(W.shape[0]):
+        q, s = divmod(m, r)
+        if s == 0 or 2 * s < r:
+            W[m, q] = 1.0
+        elif 2 * s > r:
+            W[m, q + 1] = 1.0
+        else:
+            W[m, q] = W[m, q + 1] = 0.5
+    return W
 
 
 class _Level:
@@ -149,6 +168,15 @@ class _Level:
                 sl_g, sl_i = [slice(None)] * 3, [slice(None)] * 3
                 sl_g[a], sl_i[a] = ghosts, inside
                 nu[tuple(sl_g)] = nu[tuple(sl_i)]
+
+    def prolong_force(self, comp: int, coarse_sub: np.ndarray) -> np.ndarray:
+        """The fine faces' force densities of ``comp`` from the covered coarse faces'
+        (``coarse_sub``, the block of :meth:`coarse_slices`): each fine face takes the value of
+        the coarse control volume it lies in, the mean of the two where it lies on their common
+        boundary. The sum of density x volume is the coarse one when the patch's boundary
+        faces carry none."""
+        w = [_cv_weights(self.r, coarse_sub.shape[a], a == comp) for a in range(3)]
+        return np.einsum("ia,jb,kc,abc->ijk", *w, coarse_sub, optimize=True)
 
     def coarse_slices(self, comp):
         """Interior-index slices of the coarse array of ``comp`` (None: cells) that the patch
@@ -320,12 +348,19 @@ class RefinedFlowSolver(FlowSolver):
 
     # ------------------------------------------------------------------ inputs
     def set_force(self, fu, fv, fw) -> None:
+        """Force densities on the coarse faces, as FlowSolver's; inside a patch each coarse
+        face's density is carried to the fine faces of its control volume (piecewise
+        constant, :meth:`_Level.prolong_force`), so the force and, to first order, its moment
+        are the coarse ones. A source on a patch's boundary face is an error."""
         super().set_force(fu, fv, fw)
-        for c in range(3):
-            for lv in self.levels:
-                if np.any(self.f[c][lv.coarse_slices(c)] != 0.0):
-                    raise ConfigError("RefinedFlowSolver.set_force: a source lies in a refined "
-                                      "patch (the patches carry no rotor sources)")
+        for lv in self.levels:
+            for c in range(3):
+                sub = self.f[c][lv.coarse_slices(c)]
+                edge = np.take(sub, [0, -1], axis=c)
+                if np.any(edge != 0.0):
+                    raise ConfigError("RefinedFlowSolver.set_force: a source lies on a refined "
+                                      "patch's boundary faces (grow the patch)")
+                lv.f[c] = np.ascontiguousarray(lv.prolong_force(c, sub))
 
     # ------------------------------------------------------------------ stepping
     def compute_dt(self) -> float:
