@@ -340,6 +340,24 @@ def test_read_back_of_synthetic_outputs(case, tmp_path):
     assert r["bands"]["lift_N"] == pytest.approx([1.0] * 10)
 
 
+def test_a_resumed_run_is_read_over_its_start_folders(tmp_path):
+    """A run resumed from iteration 3 writes postProcessing/<fo>/3/: its rows replace the first
+    start's from there on (the first start ran on to 4 before it was stopped)."""
+    from ductuav.export.openfoam_results import read_joined, read_vector_rows, start_files
+    fo = tmp_path / "forces_body"
+    head = "# Time (total_x total_y total_z) (p) (v)\n"
+    for start, its, fz in (("0", (1, 2, 3, 4), 1.0), ("3", (3, 4, 5), 2.0)):
+        (fo / start).mkdir(parents=True)
+        (fo / start / "force.dat").write_text(head + "".join(
+            f"{i}\t(0 0 {fz})\t(0 0 0)\t(0 0 0)\n" for i in its))
+    (fo / "notes").mkdir()                        # not a start time: ignored
+    files = start_files(fo, "force.dat")
+    assert [f.parent.name for f in files] == ["0", "3"]
+    its, F = read_joined(files, read_vector_rows)
+    assert its.tolist() == [1, 2, 3, 4, 5]
+    assert F[:, 0, 2].tolist() == [1.0, 1.0, 2.0, 2.0, 2.0]
+
+
 # ---------------------------------------------------------------------- bare ring, fans off
 def test_bare_ring_case_meshes_the_canonical_ring_without_rotors(vehicle, tmp_path):
     """The flow-walls ladder's ring as a one-fan vehicle (``ring_vehicle``): the same signed

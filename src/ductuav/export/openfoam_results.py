@@ -2,7 +2,8 @@
 
 Read from the case (all text, parsed, nothing executed):
 
-* ``postProcessing/forces_<part>/0/force.dat``: the wall force per part (body axes) per
+* ``postProcessing/forces_<part>/<start>/force.dat`` (every start of a resumed run, joined):
+  the wall force per part (body axes) per
   iteration; ``forces_bands/0/forceBin.dat``: the same over all parts in height bands.
 * ``log.simpleFoam`` (``log.pimpleFoam``, transient): per iteration (time step) the
   ``rotorDisk output`` blocks (``Effective lift`` in the fvOptions' order, the fans' order)
@@ -97,6 +98,29 @@ def read_scalar_rows(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(its), np.array(vals)
 
 
+def start_files(fo: Path, name: str) -> list[Path]:
+    """``name`` in each start-time folder of the function object's output ``fo``, oldest
+    first (a resumed run writes ``postProcessing/<fo>/<start time>/``); [] when none."""
+    if not fo.is_dir():
+        return []
+    dirs = sorted((d for d in fo.iterdir() if d.is_dir() and re.fullmatch(_NUM, d.name)),
+                  key=lambda d: float(d.name))
+    return [d / name for d in dirs if (d / name).is_file()]
+
+
+def read_joined(files: list[Path], reader) -> tuple[np.ndarray, np.ndarray]:
+    """``reader``'s (iterations, values) joined over the files of a resumed run: a later
+    start's rows replace an earlier one's from its first iteration on."""
+    if not files:
+        raise ConfigError("no output file in any start-time folder")
+    its, vals = reader(files[0])
+    for f in files[1:]:
+        i, v = reader(f)
+        keep = its < i[0]
+        its, vals = np.concatenate([its[keep], i]), np.concatenate([vals[keep], v])
+    return its, vals
+
+
 def read_solver_log(path: Path, n_fans: int) -> dict:
     """Per finished iteration (``Time = N`` block with all ``n_fans`` rotorDisk outputs):
     ``lift`` {N: (n_fans,) rotorDisk 'Effective lift' [N]}, ``residuals`` {field: {N: first
@@ -160,7 +184,7 @@ def _read_results(case: Path, window: int) -> dict:
                           len(disks))
     part_F, common = {}, set(log["lift"])
     for p in parts:
-        its_p, F = read_vector_rows(pp / f"forces_{p}" / "0" / "force.dat")
+        its_p, F = read_joined(start_files(pp / f"forces_{p}", "force.dat"), read_vector_rows)
         part_F[p] = dict(zip(its_p.tolist(), F[:, 0, :], strict=True))   # total force [N]
         common &= set(part_F[p])
     its = np.array(sorted(common))
@@ -193,29 +217,31 @@ def _read_results(case: Path, window: int) -> dict:
         out[f"lift_{p}_N"] = float(np.mean([lift_drag(F, aoa)[0] for F in part_F[p][-w:]]))
         out[f"drag_{p}_N"] = float(np.mean([lift_drag(F, aoa)[1] for F in part_F[p][-w:]]))
     for f in fans:
-        fp = pp / f"mdot_{f['name']}" / "0" / "surfaceFieldValue.dat"
-        if fp.is_file():
-            out[f"mdot_{f['name']}_kg_s"] = float(rho * read_scalar_rows(fp)[1][-w:].mean())
+        fp = start_files(pp / f"mdot_{f['name']}", "surfaceFieldValue.dat")
+        if fp:
+            out[f"mdot_{f['name']}_kg_s"] = float(rho * read_joined(fp, read_scalar_rows)[1][-w:]
+                                                  .mean())
     residuals = {k: [v[i] for i in its if i in v] for k, v in log["residuals"].items()}
     for k, v in residuals.items():
         out[f"residual_{k}"] = float(v[-1])
-    out["bands"] = read_bands(pp / "forces_bands" / "0" / "forceBin.dat", aoa, w)
+    out["bands"] = read_bands(start_files(pp / "forces_bands", "forceBin.dat"), aoa, w)
     out["history"] = {"iteration": its.tolist(), "lift_N": lift.tolist(),
                       "drag_N": drag.tolist(), "thrust_N": thrust.tolist(),
                       "residuals": residuals}
     return out
 
 
-def read_bands(path: Path, aoa: float, window: int) -> dict | None:
-    """Lift per height band (z from the top of the walls down), averaged over ``window``."""
-    if not path.is_file():
+def read_bands(files: list[Path], aoa: float, window: int) -> dict | None:
+    """Lift per height band (z from the top of the walls down), averaged over ``window``;
+    ``files``: the forceBin.dat of each start (:func:`start_files`), None when there is none."""
+    if not files:
         return None
-    text = path.read_text()
+    text = files[0].read_text()
     nb = int(re.search(r"#\s*bins\s*:\s*(\d+)", text).group(1))
     z0 = float(re.search(r"#\s*start\s*:\s*(" + _NUM + ")", text).group(1))
     m = re.search(r"#\s*end\s*:\s*(" + _NUM + ")", text)
     z1 = float(m.group(1)) if m else float("nan")
-    _, F = read_vector_rows(path)
+    _, F = read_joined(files, read_vector_rows)
     total = F[-window:, : 3 * nb : 3, :].mean(axis=0)   # per bin: total, pressure, viscous
     edges = np.linspace(z0, z1, nb + 1)
     return {"z_edges_m": edges.tolist(),
