@@ -23,6 +23,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from ductuav.dynamics.vehicle_model import BODY_LATERAL
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -57,7 +59,7 @@ def main(argv=None) -> int:
     ap.add_argument("--intervals", type=int, nargs="+", default=[30, 100])
     ap.add_argument("--hessian", choices=("limited-memory", "exact"), default=None)
     ap.add_argument("--problems", nargs="+", default=["transition", "back_transition"])
-    ap.add_argument("--body-lateral", choices=("symmetric", "table"), default="symmetric",
+    ap.add_argument("--body-lateral", choices=BODY_LATERAL, default="symmetric",
                     help="FlightModel(body_lateral=) (default %(default)s)")
     ap.add_argument("--coarse", type=int, default=25,
                     help="also solve each N > this by mesh continuation from this N (0: off)")

@@ -18,6 +18,8 @@ import warnings
 
 import numpy as np
 
+from ductuav.dynamics.vehicle_model import BODY_LATERAL
+
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
@@ -25,7 +27,7 @@ def main() -> int:
     ap.add_argument("--speeds", default="0,5,10")
     ap.add_argument("--durations", default="5,5,3", help="[s] per speed")
     ap.add_argument("--amplitudes", default="2,10")
-    ap.add_argument("--body-lateral", choices=("symmetric", "table"), default="symmetric")
+    ap.add_argument("--body-lateral", choices=BODY_LATERAL, default="symmetric")
     args = ap.parse_args()
     from ductuav.dynamics.simulate import Doublet, control_history, simulate
     from ductuav.dynamics.vehicle_model import StaleTableWarning, load_flight_model

@@ -83,10 +83,17 @@ def add_flight_model_options(parser, table_help: str = "aero table (default: "
     add_air_options(parser)
 
 
+def _body_lateral_models() -> tuple[str, ...]:
+    from ..dynamics.vehicle_model import BODY_LATERAL
+    return BODY_LATERAL
+
+
 def add_body_lateral_option(parser) -> None:
     """``--body-lateral symmetric|table``: the body's lateral table loads (FlightModel's
-    ``body_lateral``; recorded in run.json)."""
-    parser.add_argument("--body-lateral", choices=("symmetric", "table"), default="symmetric",
+    ``body_lateral``, :data:`~ductuav.dynamics.vehicle_model.BODY_LATERAL`; recorded in
+    run.json)."""
+    parser.add_argument("--body-lateral", type=lazy_choice(_body_lateral_models),
+                        default="symmetric", metavar="symmetric|table",
                         help="the body's side force, rolling and yawing moments: 0 as in a "
                              "mirror-symmetric flow (default), or as tabulated")
 

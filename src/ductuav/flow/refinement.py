@@ -350,8 +350,9 @@ class RefinedFlowSolver(FlowSolver):
     def set_force(self, fu, fv, fw) -> None:
         """Force densities on the coarse faces, as FlowSolver's; inside a patch each coarse
         face's density is carried to the fine faces of its control volume (piecewise
-        constant, :meth:`_Level.prolong_force`), so the force and, to first order, its moment
-        are the coarse ones. A source on a patch's boundary face is an error."""
+        constant, :meth:`_Level.prolong_force`), so the force and its moment are the coarse
+        ones (the fine faces of a control volume lie symmetric about its coarse face). A
+        source on a patch's boundary face is an error."""
         super().set_force(fu, fv, fw)
         for lv in self.levels:
             for c in range(3):
