@@ -5,15 +5,14 @@ item 12)?
     python scripts/body_patch.py --h-mm 30 --ratio 3 --speed 18.3 [--max-updates 400]
     python scripts/body_patch.py --h-mm 30 --ratio 3 --speed 0      # hover, free air
 
-Our case settings at grid h with ``flow.refinement.RefinedFlowSolver`` in place of the
-uniform solver: one Patch of ``ratio`` x finer cells over (-0.40, -0.175, -0.06) .. (0.40,
-0.175, 0.09) m, the body and its ducts with 2-3 cm to spare, so that no wall crosses the
-patch's boundary (the rotors' sources lie inside it). Edgewise: in the tunnel, the walls'
+Our case settings at grid h with ``patch_ratio = ratio`` (``CaseSettings``): one patch of
+``ratio`` x finer cells over the body and its ducts with ``patch_margin`` (2.5 cm) to spare,
+grown to whole coarse cells, so that no wall crosses the patch's boundary (the rotors'
+sources lie inside it). Edgewise: in the tunnel, the walls'
 lift split top / bottom and the centreline C_p as ``scripts/wall_split.py`` prints them, and
 the mean lift over the last 15 / 50 / 100 / 150 updates (with the lips resolved the flow is
 unsteady and the case's 15-update window is a snapshot). Hover: free air, lift, thrust and
-the walls' share. One core; 6-15 min a case on the project machine. Not a case setting yet
-(tables cannot ask for it).
+the walls' share. One core; 6-15 min a case on the project machine.
 """
 
 from __future__ import annotations
@@ -25,18 +24,8 @@ import sys
 import numpy as np
 import wall_split
 
-import ductuav.coupling.case as case_module
 from ductuav.coupling.case import CaseSettings, solve_case
-from ductuav.flow.refinement import Patch, RefinedFlowSolver
 from ductuav.vehicle import load_vehicle
-
-BODY_BOX = ((-0.40, -0.175, -0.06), (0.40, 0.175, 0.09))
-
-
-def patched(ratio: int):
-    """A FlowSolver stand-in: the RefinedFlowSolver with the body patch."""
-    box = Patch(*BODY_BOX, ratio)
-    return lambda grid, geom, V, **kw: RefinedFlowSolver(grid, geom, V, [box], **kw)
 
 
 def main(argv=None) -> int:
@@ -46,12 +35,12 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=18.3, help="[m/s]; 0: hover in free air")
     ap.add_argument("--max-updates", type=int, default=400)
     args = ap.parse_args(argv)
-    case_module.FlowSolver = patched(args.ratio)
     history = {}
 
     def solve(vehicle, rpm_f, rpm_a, speed, aoa, settings, **kw):
         res, state = solve_case(vehicle, rpm_f, rpm_a, speed, aoa,
-                                dataclasses.replace(settings, max_updates=args.max_updates),
+                                dataclasses.replace(settings, max_updates=args.max_updates,
+                                                    patch_ratio=args.ratio),
                                 **kw)
         history["lift"] = np.asarray(res.history["lift"])
         return res, state

@@ -100,6 +100,40 @@ def test_bad_settings():
         CaseSettings.for_grid("huge")
 
 
+def test_bad_patch_settings_are_named(vehicle):
+    with pytest.raises(ConfigError, match="patch_ratio = 5"):
+        CaseSettings(patch_ratio=5)
+    with pytest.raises(ConfigError, match="patch_margin"):
+        CaseSettings(patch_margin=0.0)
+    with pytest.raises(ConfigError, match="needs a geometry"):
+        solve_case(vehicle, 6000, 6000, 5.0, 0.0,
+                   CaseSettings(h=H, patch_ratio=2, geometry="none", max_updates=2,
+                                min_updates=2, window=2))
+
+
+def test_patch_ratio_refines_the_solid_and_warm_starts_both_levels(vehicle):
+    """CaseSettings.patch_ratio: the fine level covers the solid's box grown by the margin
+    (whole coarse cells), the rotors' sources lie inside it, and the state carries it."""
+    from ductuav.coupling.case import case_grid, flow_solver
+    from ductuav.flow import Geometry, freestream_b
+    s = CaseSettings(h=H, patch_ratio=2, max_updates=3, min_updates=3, window=2)
+    geom = Geometry.from_vehicle(vehicle)
+    solver = flow_solver(case_grid(vehicle, s), geom, freestream_b(10.7, 0.0), s)
+    (lv,) = solver.levels
+    lo, hi = geom.bounds()
+    assert lv.grid.h == pytest.approx(0.5 * H)
+    assert np.all(lv.grid.lo <= lo - s.patch_margin + 1e-9)
+    assert np.all(lv.grid.hi >= hi + s.patch_margin - 1e-9)
+    assert np.all(lv.grid.lo > lo - s.patch_margin - H)
+    r, st = solve_case(vehicle, 6000, 6000, 10.7, 0.0, s)
+    assert np.isfinite(r.lift) and "patch0_u" in st
+    r2, st2 = solve_case(vehicle, 6000, 6000, 10.7, 0.0, s, warm_state=st)
+    assert st2["t"] > st["t"] and np.isfinite(r2.lift)
+    with pytest.raises(ConfigError, match="patch 0"):
+        solve_case(vehicle, 6000, 6000, 10.7, 0.0, s,
+                   warm_state={k: v for k, v in st.items() if not k.startswith("patch")})
+
+
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
 def test_result_independent_of_threads(vehicle):
     """Two flow-solver threads give the same bits as one (rows and FFT lines are split, never

@@ -161,3 +161,31 @@ def test_ratio_one_patch_reproduces_the_uniform_solver_with_wall_ghosts():
     for _ in range(30):
         plain.step(dt)
     assert abs(plain.last_loads[0, 0] / a.last_loads[0, 0] - 1.0) > 0.01   # ghosts act
+
+
+def test_a_warm_start_resumes_both_levels():
+    """To round-off (threaded reductions need not sum in one order): a warm start that
+    dropped the fine level, or its pressure guess, would differ by 1e-4 or more."""
+    g = coarse_grid()
+    a = RefinedFlowSolver(g, SPHERE, V, [BOX])
+    for _ in range(10):
+        a.step()
+    st = a.state()
+    b = RefinedFlowSolver(g, SPHERE, V, [BOX])
+    b.set_state(st)
+    dt = a.compute_dt()
+    assert b.compute_dt() == pytest.approx(dt, rel=1e-12)
+    for _ in range(3):
+        a.step(dt)
+        b.step(dt)
+    for la, lb in zip(a.levels, b.levels, strict=True):
+        for x, y in ((la.u, lb.u), (la.w, lb.w), (la.p, lb.p)):
+            assert np.max(np.abs(x - y)) <= 1e-8 * max(np.max(np.abs(x)), 1.0)
+    assert np.max(np.abs(a.u - b.u)) <= 1e-8 * np.max(np.abs(a.u))
+
+
+def test_a_state_without_the_patch_is_refused_by_name():
+    g = coarse_grid()
+    st = FlowSolver(g, SPHERE, V).state()
+    with pytest.raises(ConfigError, match="patch 0's 'u' is missing"):
+        RefinedFlowSolver(g, SPHERE, V, [BOX]).set_state(st)

@@ -40,7 +40,8 @@ def cmd_solve(args) -> int:
                                      max_updates=args.max_updates,
                                      domain="tunnel" if args.tunnel else "free",
                                      wall=args.wall or _wall_models()[0],
-                                     wall_ghosts=args.wall_ghosts)
+                                     wall_ghosts=args.wall_ghosts,
+                                     patch_ratio=args.patch_ratio)
     rpm_aft = args.rpm if args.rpm_aft is None else args.rpm_aft
 
     def progress(k, res):
@@ -81,6 +82,9 @@ def add_solve_parser(sub) -> None:
                     help="slip-wall ghosts in the advection stencils (the default: the "
                          "near-wall flow does not stagnate on the staircase's steps; "
                          "docs/flow_walls.md item 8); --no-wall-ghosts for the plain staircase")
+    sp.add_argument("--patch-ratio", type=int_in(1, 4), default=1,
+                    help="a patch of h / N cells over the vehicle (its lips and walls; "
+                         "docs/flow_walls.md item 12); 1, the default: none")
     ncpu = os.cpu_count() or 1
     sp.add_argument("--threads", type=int_in(1, ncpu),
                     help=f"flow-solver threads, 1-{ncpu} (default: min(2, {ncpu})); the "

@@ -24,7 +24,8 @@ def cmd_build(args, *, case_fn=None, settings=None) -> int:
     if args.reference_rpm is not None:
         spec = spec.with_reference_rpm(args.reference_rpm)
     if case_fn is None:
-        settings = default_settings(args.h) if settings is None else settings
+        settings = (default_settings(args.h, args.patch_ratio) if settings is None
+                    else settings)
     elif settings is None and args.h is not None:
         settings = {"h": args.h}
     out = build_table(vehicle, spec, args.out, case_fn=case_fn, workers=args.workers,
@@ -165,6 +166,9 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--reference-rpm", type=finite_float(100.0, 1e5),
                     help="front-fan RPM at which the grid is solved (default: the spec's)")
     sp.add_argument("--h", type=finite_float(1e-4, 1.0), help="flow grid spacing [m]")
+    sp.add_argument("--patch-ratio", type=int_in(1, 4), default=1,
+                    help="a patch of h / N cells over the vehicle (its lips and walls; "
+                         "docs/flow_walls.md item 12); 1, the default: none")
     sp.add_argument("--quiet", action="store_true", help="no progress line")
     sp.set_defaults(func=cmd_build)
 

@@ -25,6 +25,7 @@ from ..air import RHO
 from ..errors import ConfigError, ConvergenceError
 from ..flow.geometry import Geometry
 from ..flow.grid import FREE_MARGINS, freestream_b, grid_around, grid_in_tunnel
+from ..flow.refinement import Patch, RefinedFlowSolver
 from ..flow.solver import FlowSolver
 from ..flow.walls import WALL_MODELS
 from ..rotor.bet import BladeDisk, element_forces_h, solve_bet
@@ -59,6 +60,10 @@ class CaseSettings:
     wall_ghosts: bool = True            # slip-wall ghosts in the advection (docs/flow_walls.md 8)
     inflow_offset: float = 0.0          # [m] BET inflow sampled this far above the disk plane
                                         # (coupling.transfer; docs/flow_walls.md 9)
+    patch_ratio: int = 1                # a patch of h / patch_ratio cells over the solid (its
+                                        # bounding box grown by patch_margin; 1: none;
+                                        # flow.refinement, docs/flow_walls.md 12)
+    patch_margin: float = 0.025         # [m]
 
     def __post_init__(self):
         if not 0.003 <= self.h <= 0.1:
@@ -76,6 +81,12 @@ class CaseSettings:
         if not 0.0 <= self.inflow_offset <= 0.1:
             raise ConfigError(f"CaseSettings.inflow_offset = {self.inflow_offset} m is outside "
                               "[0, 0.1]")
+        if not (isinstance(self.patch_ratio, int) and 1 <= self.patch_ratio <= 4):
+            raise ConfigError(f"CaseSettings.patch_ratio = {self.patch_ratio!r}: an integer "
+                              "in 1 .. 4 (1: no refined patch)")
+        if not 0.005 <= self.patch_margin <= 0.1:
+            raise ConfigError(f"CaseSettings.patch_margin = {self.patch_margin} m is outside "
+                              "[0.005, 0.1]")
         if self.domain not in ("free", "tunnel"):
             raise ConfigError(f"CaseSettings.domain = {self.domain!r}: 'free' or 'tunnel'")
         if self.update_interval < 1 or self.window < 2 or self.max_updates < self.min_updates:
@@ -123,6 +134,22 @@ def case_grid(vehicle, settings: CaseSettings, margins: dict | None = None):
     return grid_around(vehicle, settings.h, **margins)
 
 
+def flow_solver(grid, geom, V_inf_b, s: CaseSettings, threads: int = 1, extra: dict | None = None):
+    """The case's flow solver: :class:`FlowSolver`, or with ``s.patch_ratio`` > 1 the
+    :class:`RefinedFlowSolver` with one patch over the solid's bounding box grown by
+    ``s.patch_margin`` (the rotors' sources lie inside it)."""
+    tunnel = s.domain == "tunnel"
+    kw = {"walls": (False, tunnel, tunnel), "threads": threads, "wall": s.wall,
+          "wall_ghosts": s.wall_ghosts, **(extra or {})}
+    if s.patch_ratio == 1:
+        return FlowSolver(grid, geom, V_inf_b, **kw)
+    if geom is None:
+        raise ConfigError("CaseSettings.patch_ratio > 1 needs a geometry (the patch covers it)")
+    lo, hi = geom.bounds()
+    box = Patch(tuple(lo - s.patch_margin), tuple(hi + s.patch_margin), s.patch_ratio)
+    return RefinedFlowSolver(grid, geom, V_inf_b, [box], **kw)
+
+
 def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: float,
                settings: CaseSettings | None = None, warm_state: dict | None = None,
                progress=None, threads: int = 1,
@@ -157,10 +184,8 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
                           f"{np.degrees(aoa):g} deg): the walls are parallel to the flow")
     grid = case_grid(vehicle, s, margins)
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
-    V_inf_b = freestream_b(speed, aoa)
-    solver = FlowSolver(grid, geom, V_inf_b, walls=(False, tunnel, tunnel), threads=threads,
-                        wall=s.wall, wall_ghosts=s.wall_ghosts,
-                        **({} if smagorinsky is None else {"cs": smagorinsky}))
+    solver = flow_solver(grid, geom, freestream_b(speed, aoa), s, threads,
+                         {} if smagorinsky is None else {"cs": smagorinsky})
     if warm_state is not None:
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)

@@ -173,8 +173,8 @@ class Geometry:
         """Solid volume sum(chi) h^3 [m^3] from the cell-centred fractions."""
         return float(volume_fraction(self.sdf(grid.points(None)), grid.h).sum() * grid.dV)
 
-    def check_inside(self, grid) -> None:
-        """ConfigError unless the solid (and one cell of air around it) fits inside the box."""
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The solid's bounding box (lo, hi) [m, body axes]."""
         if self.kind == "fuselage":
             lo = np.array([-0.5 * self.length, -0.5 * self.width, self.z_top])
             hi = np.array([0.5 * self.length, 0.5 * self.width, max(self.z_bot, self.z_ring_bot)])
@@ -182,6 +182,11 @@ class Geometry:
             R = self.Ri + self.t
             lo = np.array([self.fan_xy[:, 0].min() - R, self.fan_xy[:, 1].min() - R, self.z_top])
             hi = np.array([self.fan_xy[:, 0].max() + R, self.fan_xy[:, 1].max() + R, self.z_bot])
+        return lo, hi
+
+    def check_inside(self, grid) -> None:
+        """ConfigError unless the solid (and one cell of air around it) fits inside the box."""
+        lo, hi = self.bounds()
         pad = 2.0 * grid.h
         if np.any(lo - pad < grid.lo) or np.any(hi + pad > grid.hi):
             raise ConfigError(

@@ -28,8 +28,8 @@ Loads: the momentum removed on the blocked faces of both levels (the coarse leve
 inside the patch), as in :mod:`solver`. What is not done: the advective fluxes through the
 patch boundary are not refluxed (the momentum crossing it is the coarse level's outside and
 the fine level's inside), a source on a patch's boundary faces is refused, ``cut_cells`` is
-refused (``wall_ghosts`` works on both levels) and
-:meth:`RefinedFlowSolver.state` holds the coarse level only.
+refused (``wall_ghosts`` works on both levels). :meth:`RefinedFlowSolver.state` holds both
+levels, so a warm start resumes the fine flow too.
 """
 
 from __future__ import annotations
@@ -491,6 +491,40 @@ class RefinedFlowSolver(FlowSolver):
                     c, lv.grid.interior((lv.u, lv.v, lv.w)[c]))
             g.interior(self.p)[lv.coarse_slices(None)] = lv.restrict(None,
                                                                      lv.grid.interior(lv.p))
+
+    # ------------------------------------------------------------------ warm starts
+    def state(self) -> dict:
+        """:meth:`FlowSolver.state` plus each patch's padded fields (keys ``patch<k>_u`` ..
+        ``patch<k>_p``, and ``patch_phi``, the pressure solve's last answer; flat, so that
+        ``np.savez`` stores it)."""
+        st = super().state()
+        for k, lv in enumerate(self.levels):
+            for name, a in zip("uvwp", (lv.u, lv.v, lv.w, lv.p), strict=True):
+                st[f"patch{k}_{name}"] = a.copy()
+        st["patch_phi"] = self._phi_all.copy()      # the pressure solve's first guess
+        return st
+
+    def set_state(self, state: dict) -> None:
+        """Restore :meth:`state` output of a solver with the same grid and patches."""
+        for k, lv in enumerate(self.levels):
+            for name, c in zip("uvwp", (0, 1, 2, None), strict=True):
+                a = state.get(f"patch{k}_{name}")
+                if a is None or np.shape(a) != lv.grid.padded_shape(c):
+                    raise ConfigError(f"set_state: patch {k}'s '{name}' is "
+                                      f"{'missing' if a is None else np.shape(a)}, expected "
+                                      f"{lv.grid.padded_shape(c)} (a state of another grid or "
+                                      "without this patch?)")
+                if not np.all(np.isfinite(a)):
+                    raise ConfigError(f"set_state: patch {k}'s '{name}' is not finite")
+        super().set_state(state)
+        for k, lv in enumerate(self.levels):
+            lv.u, lv.v, lv.w, lv.p = (np.array(state[f"patch{k}_{n}"], dtype=float)
+                                      for n in "uvwp")
+        phi = state.get("patch_phi")
+        self._phi_all = (np.array(phi, dtype=float) if np.shape(phi) == self._phi_all.shape
+                         else np.zeros_like(self._phi_all))
+        self._speed = max([self._speed] + [kernels.max_abs_sum(lv.u, lv.v, lv.w, NG)
+                                           for lv in self.levels])
 
     def divergence_norm(self) -> float:
         """max |div u| [1/s] over the active cells of both levels."""
