@@ -2,7 +2,8 @@
 
 The bare duct ring of ``scripts/ring_resolution.py`` (sharp exit, 10 m/s axial, the 2.4 D
 box) on a coarse grid ``--h-mm``, the same grid with the lip patch refined ``--ratio`` times,
-and the uniform grid at the patch's spacing, in the same run: set-up time, ms per step (after
+the same with the patch's pressure solve on the former smoothed-aggregation multigrid
+(``patch-sa``), and the uniform grid at the patch's spacing, in the same run: set-up time, ms per step (after
 a warm-up), the patch's multigrid-CG iterations per step, cells, and each step time over the
 uniform fine grid's and over the coarse one's. The patched solver steps at the fine level's
 time step, so the cost of a flow time is (ms/step) / dt: the ratio of those is printed too.
@@ -39,9 +40,15 @@ def make(h, ratio, box=2.4):
     return FlowSolver(g, geo, Vb)
 
 
-def bench(h, ratio, steps):
+def bench(h, ratio, steps, amg="rs"):
+    """``amg`` "sa": the patch's pressure solve preconditioned by smoothed aggregation, the
+    multigrid it had before classical Ruge-Stueben (the baseline of that change)."""
     t0 = time.perf_counter()
     s = make(h, ratio)
+    if amg == "sa":
+        import pyamg
+        s._vcycle = pyamg.smoothed_aggregation_solver(
+            s._M, symmetry="symmetric").aspreconditioner(cycle="V")
     setup = time.perf_counter() - t0
     s.advance(3)
     t0 = time.perf_counter()
@@ -62,6 +69,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     h = 1e-3 * args.h_mm
     rows = {"coarse": bench(h, 0, args.steps), "patched": bench(h, args.ratio, args.steps),
+            "patch-sa": bench(h, args.ratio, args.steps, amg="sa"),
             "fine": bench(h / args.ratio, 0, args.steps)}
     f, c = rows["fine"], rows["coarse"]
     print(f"ring, coarse h {args.h_mm:g} mm, lip patch x{args.ratio}, {args.steps} steps, "

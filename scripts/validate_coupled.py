@@ -1,7 +1,7 @@
 """Coupled model vs the thesis (Halwick 2012, ch. 3.1 and 5.2-5.4) and the experiment.
 
     python scripts/validate_coupled.py [--grid coarse] [--tunnel] [--no-wall-ghosts]
-        [--out docs/validation_coupled.md]
+        [--patch-ratio 3] [--workers 2] [--out docs/validation_coupled.md]
 
 Runs the D1A at the thesis's conditions (0 deg AoA): hover at 6000 and 10,000 RPM; 6.1, 10.7
 and 18.3 m/s at 6000 and 8000 RPM; the NACA 4412 polar at 6.1 and 18.3 m/s; and the thesis's
@@ -22,6 +22,7 @@ import dataclasses
 import json
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -53,14 +54,27 @@ def blade_flow(res, vehicle) -> list[dict]:
             for f in range(a.shape[0])]
 
 
-def run(vehicle, rpm, V, settings, label, warm=None):
+def run(vehicle, rpm, V, settings, label, warm=None, threads=DEFAULT_THREADS):
     t0 = time.perf_counter()
     res, state = solve_case(vehicle, rpm, rpm, V, 0.0, settings, warm_state=warm,
-                            threads=DEFAULT_THREADS)
+                            threads=threads)
     print(f"  {label:28s} lift {res.lift:7.2f} N  drag {res.drag:6.2f} N  thrust "
           f"{res.thrust[0]:5.2f}/{res.thrust[1]:5.2f} N  share {res.duct_share:+.2f}  "
           f"conv {res.converged}  {time.perf_counter() - t0:5.0f} s", flush=True)
     return res, state
+
+
+def run_chain(chain, threads):
+    """Solve one chain of cases, each from the last one's state: [(key, CaseResult)]."""
+    v, warm, out = load_vehicle(), None, []
+    for key, polar, rpm, V, settings, label in chain:
+        veh = v
+        if polar is not None:
+            p = load_polar(polar, aspect_ratio=v.rotor.aspect_ratio)
+            veh = dataclasses.replace(v, rotor=dataclasses.replace(v.rotor, polar=p))
+        res, warm = run(veh, rpm, V, settings, label, warm, threads)
+        out.append((key, res))
+    return out
 
 
 def main(argv=None):
@@ -72,27 +86,33 @@ def main(argv=None):
     ap.add_argument("--wall-ghosts", action=argparse.BooleanOptionalAction, default=True,
                     help="slip-wall ghosts in the advection (CaseSettings.wall_ghosts; default "
                          "on, --no-wall-ghosts for the plain staircase)")
+    ap.add_argument("--patch-ratio", type=int, default=1,
+                    help="a patch of h / N cells over the vehicle (CaseSettings.patch_ratio; "
+                         "default 1, none)")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="processes, one thread each (the independent case chains)")
     args = ap.parse_args(argv)
     v = load_vehicle()
     s_hover = CaseSettings.for_grid(args.grid, max_updates=args.max_updates,
-                                    wall_ghosts=args.wall_ghosts)
+                                    wall_ghosts=args.wall_ghosts, patch_ratio=args.patch_ratio)
     s = dataclasses.replace(s_hover, domain="tunnel" if args.tunnel else "free")
-    t_all = time.perf_counter()
-    rows = {}
-    print(f"grid {args.grid} (h = {s.h * 1000:.0f} mm)")
-    for rpm in (6000, 10000):
-        rows[("hover", rpm)], _ = run(v, rpm, 0.0, s_hover, f"hover {rpm} RPM")
-    for rpm in (6000, 8000):
-        warm = None
-        for V in SPEEDS:
-            rows[("bet", rpm, V)], warm = run(v, rpm, V, s, f"{rpm} RPM {V} m/s", warm)
-    p4412 = load_polar("naca4412_re70k", aspect_ratio=v.rotor.aspect_ratio)
-    v4412 = dataclasses.replace(v, rotor=dataclasses.replace(v.rotor, polar=p4412))
-    for V in (6.1, 18.3):
-        rows[("4412", V)], _ = run(v4412, 6000, V, s, f"NACA 4412 6000 RPM {V} m/s")
     su = dataclasses.replace(s, rotor_model="uniform", uniform_thrust=5.39)
-    for V in SPEEDS:
-        rows[("uniform", V)], _ = run(v, 6000, V, su, f"uniform 5.39 N {V} m/s")
+    t_all = time.perf_counter()
+    patch = f" + a {s.h * 1000 / s.patch_ratio:.0f} mm body patch" if s.patch_ratio > 1 else ""
+    print(f"grid {args.grid} (h = {s.h * 1000:.0f} mm{patch})")
+    # chains of (key, polar, RPM, V, settings, label); a chain warm-starts along itself
+    chains = [[(("hover", rpm), None, rpm, 0.0, s_hover, f"hover {rpm} RPM")]
+              for rpm in (6000, 10000)]
+    chains += [[(("bet", rpm, V), None, rpm, V, s, f"{rpm} RPM {V} m/s") for V in SPEEDS]
+               for rpm in (6000, 8000)]
+    chains += [[(("4412", V), "naca4412_re70k", 6000, V, s, f"NACA 4412 6000 RPM {V} m/s")]
+               for V in (6.1, 18.3)]
+    chains += [[(("uniform", V), None, 6000, V, su, f"uniform 5.39 N {V} m/s")]
+               for V in SPEEDS]
+    threads = DEFAULT_THREADS if args.workers == 1 else 1
+    with ProcessPoolExecutor(max_workers=args.workers) as ex:
+        rows = dict(kv for out in ex.map(run_chain, chains, [threads] * len(chains))
+                    for kv in out)
     wall = time.perf_counter() - t_all
 
     h6, h10 = rows[("hover", 6000)], rows[("hover", 10000)]
@@ -100,8 +120,10 @@ def main(argv=None):
         "# Coupled BET / momentum-source model vs the thesis",
         "",
         f"Produced by `python scripts/validate_coupled.py --grid {args.grid}"
-        f"{' --tunnel' if args.tunnel else ''}{'' if args.wall_ghosts else ' --no-wall-ghosts'}` "
-        f"(h = {s.h * 1000:.0f} mm, {wall / 60:.1f} min on this machine). D1A vehicle file, "
+        f"{' --tunnel' if args.tunnel else ''}{'' if args.wall_ghosts else ' --no-wall-ghosts'}"
+        f"{f' --patch-ratio {s.patch_ratio}' if s.patch_ratio > 1 else ''}` "
+        f"(h = {s.h * 1000:.0f} mm{patch}, {wall / 60:.1f} min on this machine, "
+        f"{args.workers} process{'es' if args.workers > 1 else ''}). D1A vehicle file, "
         "polar `d1a_blended`, AoA 0, no tip loss (as the thesis's coupled runs). Edgewise "
         "cases: " + ("between the slip walls of the Hammond test section, 60.9 x 91.4 cm "
                      "(the experiment's and the thesis's CFD domain); hover in free air."

@@ -19,7 +19,9 @@ with one time step (the fine level's CFL):
        faces, the box faces as in :mod:`poisson`. The coarse face on the patch boundary is
        the mean of its ratio^2 fine faces, so the flux balances; the matrix is symmetric and
        is solved by conjugate gradients preconditioned with algebraic multigrid (pyamg,
-       smoothed aggregation, set up once).
+       classical Ruge-Stueben, set up once: on the D1A's 30 + 10 mm composite it takes half
+       the time of smoothed aggregation per solve, 33 against 68 ms, 2 against 3 iterations
+       from the last step's answer; ``benchmarks/refined_bench.py``).
     4. u -= dt/rho grad(phi) on both levels, p += phi
     5. restriction: the coarse faces and cells inside the patch (and on its boundary) <- the
        means of the fine ones
@@ -294,8 +296,7 @@ class RefinedFlowSolver(FlowSolver):
                           shape=(ntot, ntot)).tocsr() + sp.diags(diag)
         self._active = active
         self._M = M.tocsr()
-        self._vcycle = pyamg.smoothed_aggregation_solver(
-            self._M, symmetry="symmetric").aspreconditioner(cycle="V")
+        self._vcycle = pyamg.ruge_stuben_solver(self._M).aspreconditioner(cycle="V")
         self._phi_all = np.zeros(ntot)
         self.last_iterations = 0
 
