@@ -1,12 +1,13 @@
 """Refined patches (flow.refinement) against the uniform grids they sit between: ms per step.
 
 The bare duct ring of ``scripts/ring_resolution.py`` (sharp exit, 10 m/s axial, the 2.4 D
-box) on a coarse grid ``--h-mm``, the same grid with the lip patch refined ``--ratio`` times,
+box) on a coarse grid ``--h-mm``; the same grid with the lip patch refined ``--ratio`` times;
 the same with the patch's pressure solve on the former smoothed-aggregation multigrid
-(``patch-sa``), and the uniform grid at the patch's spacing, in the same run: set-up time, ms per step (after
-a warm-up), the patch's multigrid-CG iterations per step, cells, and each step time over the
-uniform fine grid's and over the coarse one's. The patched solver steps at the fine level's
-time step, so the cost of a flow time is (ms/step) / dt: the ratio of those is printed too.
+(``patch-sa``); the uniform grid at the patch's spacing. All in the same run: set-up time, ms
+per step (after a warm-up), the patch's multigrid-CG iterations per step, cells, and each step
+time over the uniform fine grid's and over the coarse one's. The patched solver steps at the
+fine level's time step, so the cost of a flow time is (ms/step) / dt: that ratio is printed
+too.
 
     .venv/bin/python benchmarks/refinement_bench.py [--h-mm 15] [--ratio 3] [--steps 20]
 """
