@@ -1,7 +1,7 @@
 """Coupled model vs the thesis (Halwick 2012, ch. 3.1 and 5.2-5.4) and the experiment.
 
     python scripts/validate_coupled.py [--grid coarse] [--tunnel] [--no-wall-ghosts]
-        [--patch-ratio 3] [--workers 2] [--out docs/validation_coupled.md]
+        [--patch-ratio 3] [--window 80] [--workers 2] [--out docs/validation_coupled.md]
 
 Runs the D1A at the thesis's conditions (0 deg AoA): hover at 6000 and 10,000 RPM; 6.1, 10.7
 and 18.3 m/s at 6000 and 8000 RPM; the NACA 4412 polar at 6.1 and 18.3 m/s; and the thesis's
@@ -89,12 +89,16 @@ def main(argv=None):
     ap.add_argument("--patch-ratio", type=int, default=1,
                     help="a patch of h / N cells over the vehicle (CaseSettings.patch_ratio; "
                          "default 1, none)")
+    ap.add_argument("--window", type=int, default=20,
+                    help="updates averaged and compared for convergence (CaseSettings.window; "
+                         "an unsteady patched case wants whole periods of its lift)")
     ap.add_argument("--workers", type=int, default=1,
                     help="processes, one thread each (the independent case chains)")
     args = ap.parse_args(argv)
     v = load_vehicle()
     s_hover = CaseSettings.for_grid(args.grid, max_updates=args.max_updates,
-                                    wall_ghosts=args.wall_ghosts, patch_ratio=args.patch_ratio)
+                                    wall_ghosts=args.wall_ghosts, patch_ratio=args.patch_ratio,
+                                    window=args.window)
     s = dataclasses.replace(s_hover, domain="tunnel" if args.tunnel else "free")
     su = dataclasses.replace(s, rotor_model="uniform", uniform_thrust=5.39)
     t_all = time.perf_counter()
@@ -121,7 +125,8 @@ def main(argv=None):
         "",
         f"Produced by `python scripts/validate_coupled.py --grid {args.grid}"
         f"{' --tunnel' if args.tunnel else ''}{'' if args.wall_ghosts else ' --no-wall-ghosts'}"
-        f"{f' --patch-ratio {s.patch_ratio}' if s.patch_ratio > 1 else ''}` "
+        f"{f' --patch-ratio {s.patch_ratio}' if s.patch_ratio > 1 else ''}"
+        f"{f' --window {s.window}' if s.window != 20 else ''} --max-updates {s.max_updates}` "
         f"(h = {s.h * 1000:.0f} mm{patch}, {wall / 60:.1f} min on this machine, "
         f"{args.workers} process{'es' if args.workers > 1 else ''}). D1A vehicle file, "
         "polar `d1a_blended`, AoA 0, no tip loss (as the thesis's coupled runs). Edgewise "
