@@ -198,3 +198,29 @@ def test_smagorinsky_study_setting_reaches_the_flow_solver(vehicle, monkeypatch)
         with pytest.raises(Stop):
             solve_case(vehicle, 6000, 6000, 5.0, 0.0, CaseSettings(h=0.05), smagorinsky=cs)
     assert seen == [0.1, "default"]
+
+
+def test_an_oscillating_lift_is_averaged_over_whole_periods():
+    """The 18.3 m/s patched D1A's lift swings +/-3 N with a period of about 40 updates
+    (docs/flow_walls.md item 13): a 20-update window is a half-period snapshot, the whole
+    periods are not."""
+    from ductuav.coupling.case import averaging_span, lift_period
+    rng = np.random.default_rng(1)
+    t = np.arange(300)
+    lift = 10.0 + 3.0 * np.sin(2 * np.pi * t / 39.3 + 0.4) + rng.normal(0.0, 0.3, t.size)
+    assert lift_period(lift) == pytest.approx(39.3, abs=0.8)
+    span, period = averaging_span(lift, 20, 200)
+    assert 150 <= span <= 200 and abs(span / period - round(span / period)) < 0.05
+    assert abs(lift[-span:].mean() - 10.0) < 0.1
+    assert abs(lift[-20:].mean() - 10.0) > 0.5         # the snapshot it replaces
+
+
+@pytest.mark.parametrize("kind", ["constant", "noise", "drift", "decay", "short"])
+def test_a_record_without_an_oscillation_keeps_the_window(kind):
+    from ductuav.coupling.case import averaging_span
+    rng = np.random.default_rng(2)
+    t = np.arange(5 if kind == "short" else 300, dtype=float)
+    lift = {"constant": np.full(t.size, 7.0), "noise": 7.0 + rng.normal(0.0, 1.0, t.size),
+            "drift": 7.0 + 0.01 * t + rng.normal(0.0, 0.1, t.size),
+            "decay": 7.0 + 5.0 * np.exp(-t / 30.0), "short": 7.0 + np.sin(t)}[kind]
+    assert averaging_span(lift, 20, 200) == (20, None)

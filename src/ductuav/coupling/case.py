@@ -10,7 +10,10 @@ Convergence: after a minimum run (flow-through times, updates), either thrust, l
 and pitching moment change less than ``tol`` peak-to-peak over the last ``window`` updates
 (forces relative to the total thrust, the moment relative to thrust x fan spacing), or, for
 unsteady edgewise wakes, the means of the last two windows agree within ``tol``. Reported
-loads are averages over the last window.
+loads are averages over the last window when the case ends steady; otherwise (an unsteady
+wake, converged on its means or not converged) over the whole periods of the lift's
+oscillation that fit in the run after its wash-out (:func:`averaging_span`), so that a window
+half a period long does not report a snapshot of the swing (``docs/flow_walls.md`` item 13).
 """
 
 from __future__ import annotations
@@ -228,7 +231,7 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     wash = v_wake if speed == 0.0 else max(speed, 0.25 * v_wake)
     min_time = s.flow_throughs * solver.flow_through_time(speed=wash)
     t_start = solver.t
-    converged = False
+    converged = steady = False
     n_upd = 0
     for n_upd in range(1, s.max_updates + 1):
         solver.set_force(*transfer.spread(-F_b))
@@ -259,10 +262,15 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
         if not np.all(np.isfinite(rec["force_b"])):
             raise ConvergenceError(f"coupled case diverged at update {n_upd} (NaN loads)")
         if n_upd >= max(s.min_updates, 2 * s.window) and solver.t - t_start >= min_time:
-            if _settled(hist, s.window, s.tol, vehicle):
+            steady, agree = _settled(hist, s.window, s.tol, vehicle)
+            if steady or agree:
                 converged = True
                 break
-    window = snaps[-s.window:]
+    washed = int(np.sum(np.asarray(hist["time"]) - t_start >= min_time))
+    available = max(washed if washed >= s.window else n_upd // 2, s.window)
+    span, period = (s.window, None) if steady else averaging_span(
+        np.asarray(hist["lift"]), s.window, min(available, n_upd))
+    window = snaps[-span:]
     avg = {k: np.mean([w[k] for w in window], axis=0) for k in window[0]}
     result = CaseResult(
         rpm=rpm, speed=float(speed), aoa=float(aoa),
@@ -279,6 +287,8 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
         n_steps=solver.nstep, wall_s=time.perf_counter() - t0,
         history={k: np.asarray(v, dtype=float) for k, v in hist.items()},
         slices=solver.mid_plane_slices(),
+        averaged_updates=len(window),
+        lift_period_updates=float("nan") if period is None else period,
     )
     return result, solver.state()
 
@@ -300,7 +310,49 @@ def _record(F_b, p_b, bet, pf, pm, centers, aoa, spins, R_hb, u_b) -> dict:
             "pitch_moment": moment_b[1], "force_b": force_b, "moment_b": moment_b}
 
 
-def _settled(hist, window: int, tol: float, vehicle) -> bool:
+def lift_period(x: np.ndarray) -> float | None:
+    """Period [updates] of the oscillation of ``x`` (its linear trend removed): the highest
+    autocorrelation peak after the first zero crossing, when that peak is above 0.3 and at
+    most half the record long; None for a steady, noisy or drifting record (or under 8
+    values)."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    if n < 8:
+        return None
+    t = np.arange(n)
+    x = x - np.polyval(np.polyfit(t, x, 1), t)
+    var = float(x @ x)
+    if var <= 1e-24 * n:
+        return None
+    lags = np.arange(1, n // 2 + 1)
+    ac = np.array([x[:-k] @ x[k:] * n / ((n - k) * var) for k in lags])
+    neg = np.flatnonzero(ac < 0.0)
+    if neg.size == 0:
+        return None
+    k = neg[0] + int(np.argmax(ac[neg[0]:]))
+    if ac[k] < 0.3 or k in (neg[0], len(ac) - 1):
+        return None
+    a, b, c = ac[k - 1], ac[k], ac[k + 1]       # the peak between lags, parabolic
+    shift = 0.5 * (a - c) / (a - 2.0 * b + c) if a - 2.0 * b + c < 0.0 else 0.0
+    return float(lags[k] + shift)
+
+
+def averaging_span(lift: np.ndarray, window: int, available: int) -> tuple[int, float | None]:
+    """Updates at the end of the run to average over, and the lift's period [updates]: for an
+    oscillating lift (:func:`lift_period` of the last ``available`` updates), the whole
+    periods that fit in them (a window of ``window`` updates that is not a whole number of
+    periods is biased by up to the amplitude over pi times the periods it holds); else, or
+    when fewer updates than ``window`` would remain, the last ``window``."""
+    period = lift_period(np.asarray(lift)[-available:])
+    if period is None:
+        return window, None
+    span = int(round(np.floor(available / period) * period))
+    return (span if span >= window else window), period
+
+
+def _settled(hist, window: int, tol: float, vehicle) -> tuple[bool, bool]:
+    """(steady: every series' last window within tol peak-to-peak, means_agree: the last two
+    windows' means within tol)."""
     T = np.asarray(hist["thrust"]).sum(axis=1)
     scale_f = max(abs(np.mean(T[-window:])), 1e-6)
     span = max(np.ptp([f.position[0] for f in vehicle.fans]), vehicle.rotor.radius)
@@ -310,4 +362,4 @@ def _settled(hist, window: int, tol: float, vehicle) -> bool:
     steady = all(np.ptp(x[-window:]) <= tol * sc for x, sc in series)
     means_agree = all(abs(np.mean(x[-window:]) - np.mean(x[-2 * window:-window])) <= tol * sc
                       for x, sc in series)
-    return steady or means_agree
+    return steady, means_agree

@@ -50,6 +50,8 @@ class CaseResult:
     wall_s: float
     history: dict = field(default_factory=dict)   # name -> (n_updates,) or (n_updates, nfan)
     slices: dict = field(default_factory=dict)    # mid-plane fields for plots
+    averaged_updates: int = 0                     # updates the loads are averaged over
+    lift_period_updates: float = float("nan")     # the lift's oscillation period, if any
 
     @property
     def duct_share(self) -> float:
@@ -67,7 +69,9 @@ class CaseResult:
                "speed_m_s": self.speed, "aoa_deg": float(np.degrees(self.aoa)),
                "lift_N": self.lift, "drag_N": self.drag, "pitch_moment_Nm": self.pitch_moment,
                "duct_share": self.duct_share, "converged": self.converged,
-               "n_updates": self.n_updates, "n_steps": self.n_steps, "wall_s": self.wall_s}
+               "n_updates": self.n_updates, "n_steps": self.n_steps, "wall_s": self.wall_s,
+               "averaged_updates": self.averaged_updates,
+               "lift_period_updates": self.lift_period_updates}
         for i, n in enumerate(names):
             out[f"thrust_{n}_N"] = float(self.thrust[i])
             out[f"power_{n}_W"] = float(self.power[i])
