@@ -5,6 +5,7 @@ the BET update interval, symmetry, bookkeeping); the validation against the thes
 runs on finer grids in scripts/validate_coupled.py.
 """
 
+import dataclasses
 import os
 
 import numpy as np
@@ -105,20 +106,17 @@ def test_bad_patch_settings_are_named(vehicle):
         CaseSettings(patch_ratio=5)
     with pytest.raises(ConfigError, match="patch_margin"):
         CaseSettings(patch_margin=0.0)
-    with pytest.raises(ConfigError, match="needs a geometry"):
-        solve_case(vehicle, 6000, 6000, 5.0, 0.0,
-                   CaseSettings(h=H, patch_ratio=2, geometry="none", max_updates=2,
-                                min_updates=2, window=2))
 
 
 def test_patch_ratio_refines_the_solid_and_warm_starts_both_levels(vehicle):
     """CaseSettings.patch_ratio: the fine level covers the solid's box grown by the margin
     (whole coarse cells), the rotors' sources lie inside it, and the state carries it."""
-    from ductuav.coupling.case import case_grid, flow_solver
+    from ductuav.coupling.case import case_grid, flow_solver, patch_box
     from ductuav.flow import Geometry, freestream_b
     s = CaseSettings(h=H, patch_ratio=2, max_updates=3, min_updates=3, window=2)
     geom = Geometry.from_vehicle(vehicle)
-    solver = flow_solver(case_grid(vehicle, s), geom, freestream_b(10.7, 0.0), s)
+    solver = flow_solver(case_grid(vehicle, s), geom, freestream_b(10.7, 0.0), s,
+                         patch_box(vehicle, geom, s))
     (lv,) = solver.levels
     lo, hi = geom.bounds()
     assert lv.grid.h == pytest.approx(0.5 * H)
@@ -129,6 +127,9 @@ def test_patch_ratio_refines_the_solid_and_warm_starts_both_levels(vehicle):
     assert np.isfinite(r.lift) and "patch0_u" in st
     r2, st2 = solve_case(vehicle, 6000, 6000, 10.7, 0.0, s, warm_state=st)
     assert st2["t"] > st["t"] and np.isfinite(r2.lift)
+    bare = dataclasses.replace(s, geometry="none")    # no solid: the patch holds the rotors
+    r3, _ = solve_case(vehicle, 6000, 6000, 10.7, 0.0, bare)
+    assert np.isfinite(r3.lift) and np.all(r3.part_force_b == 0.0)
     with pytest.raises(ConfigError, match="patch 0"):
         solve_case(vehicle, 6000, 6000, 10.7, 0.0, s,
                    warm_state={k: v for k, v in st.items() if not k.startswith("patch")})

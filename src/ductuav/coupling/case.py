@@ -64,8 +64,8 @@ class CaseSettings:
     inflow_offset: float = 0.0          # [m] BET inflow sampled this far above the disk plane
                                         # (coupling.transfer; docs/flow_walls.md 9)
     patch_ratio: int = 1                # a patch of h / patch_ratio cells over the solid (its
-                                        # bounding box grown by patch_margin; 1: none;
-                                        # flow.refinement, docs/flow_walls.md 12)
+                                        # bounding box grown by patch_margin; no solid: the
+                                        # rotors'; 1: none; flow.refinement, case.patch_box)
     patch_margin: float = 0.025         # [m]
 
     def __post_init__(self):
@@ -137,20 +137,32 @@ def case_grid(vehicle, settings: CaseSettings, margins: dict | None = None):
     return grid_around(vehicle, settings.h, **margins)
 
 
-def flow_solver(grid, geom, V_inf_b, s: CaseSettings, threads: int = 1, extra: dict | None = None):
+def patch_box(vehicle, geom, s: CaseSettings) -> tuple[np.ndarray, np.ndarray]:
+    """The refined patch's box (lo, hi) [m, body axes]: the solid's bounding box, or without a
+    solid the rotors' (hubs +/- the radius plus half the sweep thickness, whatever the tilt),
+    grown by ``s.patch_margin``."""
+    if geom is not None:
+        lo, hi = geom.bounds()
+    else:
+        c = np.array([f.position for f in vehicle.fans], dtype=float)
+        reach = vehicle.rotor.radius + 0.5 * max(2.0 * s.h, 0.02)   # transfer's sweep
+        lo, hi = c.min(axis=0) - reach, c.max(axis=0) + reach
+    return lo - s.patch_margin, hi + s.patch_margin
+
+
+def flow_solver(grid, geom, V_inf_b, s: CaseSettings, box=None, threads: int = 1,
+                extra: dict | None = None):
     """The case's flow solver: :class:`FlowSolver`, or with ``s.patch_ratio`` > 1 the
-    :class:`RefinedFlowSolver` with one patch over the solid's bounding box grown by
-    ``s.patch_margin`` (the rotors' sources lie inside it)."""
+    :class:`RefinedFlowSolver` with one patch over ``box`` (:func:`patch_box`)."""
     tunnel = s.domain == "tunnel"
     kw = {"walls": (False, tunnel, tunnel), "threads": threads, "wall": s.wall,
           "wall_ghosts": s.wall_ghosts, **(extra or {})}
     if s.patch_ratio == 1:
         return FlowSolver(grid, geom, V_inf_b, **kw)
-    if geom is None:
-        raise ConfigError("CaseSettings.patch_ratio > 1 needs a geometry (the patch covers it)")
-    lo, hi = geom.bounds()
-    box = Patch(tuple(lo - s.patch_margin), tuple(hi + s.patch_margin), s.patch_ratio)
-    return RefinedFlowSolver(grid, geom, V_inf_b, [box], **kw)
+    if box is None:
+        raise ConfigError("flow_solver: CaseSettings.patch_ratio > 1 needs the patch's box")
+    patch = Patch(tuple(box[0]), tuple(box[1]), s.patch_ratio)
+    return RefinedFlowSolver(grid, geom, V_inf_b, [patch], **kw)
 
 
 def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: float,
@@ -187,8 +199,8 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
                           f"{np.degrees(aoa):g} deg): the walls are parallel to the flow")
     grid = case_grid(vehicle, s, margins)
     geom = None if s.geometry == "none" else Geometry.from_vehicle(vehicle, kind=s.geometry)
-    solver = flow_solver(grid, geom, freestream_b(speed, aoa), s, threads,
-                         {} if smagorinsky is None else {"cs": smagorinsky})
+    solver = flow_solver(grid, geom, freestream_b(speed, aoa), s, patch_box(vehicle, geom, s),
+                         threads, {} if smagorinsky is None else {"cs": smagorinsky})
     if warm_state is not None:
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)
