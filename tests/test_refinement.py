@@ -189,3 +189,32 @@ def test_a_state_without_the_patch_is_refused_by_name():
     st = FlowSolver(g, SPHERE, V).state()
     with pytest.raises(ConfigError, match="patch 0's 'u' is missing"):
         RefinedFlowSolver(g, SPHERE, V, [BOX]).set_state(st)
+
+
+def test_a_source_set_on_the_fine_faces_acts_as_the_same_source_from_the_coarse_ones():
+    """set_force(..., patch=0) on a ratio-1 patch with the coarse source's patch part gives
+    the coarse path's flow, force and moment (coupling.case puts the rotors there)."""
+    g = coarse_grid()
+    src = disk_source(g)
+    a = RefinedFlowSolver(g, None, V, [Patch(BOX.lo, BOX.hi, 1)])
+    b = RefinedFlowSolver(g, None, V, [Patch(BOX.lo, BOX.hi, 1)])
+    a.set_force(*src)
+    lv = b.levels[0]
+    b.set_force(*(src[c][lv.coarse_slices(c)] for c in range(3)), patch=0)
+    np.testing.assert_allclose(b.applied_force, a.applied_force, rtol=1e-12)
+    np.testing.assert_allclose(b.applied_moment, a.applied_moment, rtol=1e-10, atol=1e-15)
+    assert all(not np.any(f) for f in b.f)              # nothing on the coarse faces
+    dt = 0.5 * a.compute_dt()
+    for _ in range(10):
+        a.step(dt)
+        b.step(dt)
+    for x, y in zip(a.level_fields(0), b.level_fields(0), strict=True):
+        assert np.abs(x - y).max() < 1e-9
+    edge = [np.zeros(lv.grid.face_shape(c)) for c in range(3)]
+    edge[2][3, 3, 0] = 1.0                               # a w face on the patch's boundary
+    with pytest.raises(ConfigError, match="boundary faces"):
+        b.set_force(*edge, patch=0)
+    with pytest.raises(ConfigError, match="patch 0's u has shape"):
+        b.set_force(*src, patch=0)
+    with pytest.raises(ConfigError, match="patch = 1"):
+        b.set_force(*edge, patch=1)

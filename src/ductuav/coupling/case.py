@@ -165,6 +165,19 @@ def flow_solver(grid, geom, V_inf_b, s: CaseSettings, box=None, threads: int = 1
     return RefinedFlowSolver(grid, geom, V_inf_b, [patch], **kw)
 
 
+def rotor_level(solver):
+    """Where the rotors' sources act and their inflow is sampled: (grid, chi, set_force(fu,
+    fv, fw), fields() -> interior (u, v, w)). The solver's grid, or a patched solver's fine
+    level (the rotors lie inside the patch, :func:`patch_box`): sampled on the coarse level,
+    whose patch cells hold fine means that count the duct walls' zeros, the inflow at
+    0.85-1.0 R read 15-25 % slow and the thrust high (docs/flow_walls.md item 13)."""
+    if not getattr(solver, "levels", None):
+        return solver.grid, solver.chi, solver.set_force, lambda: solver.fields()[:3]
+    lv = solver.levels[0]
+    return (lv.grid, lv.chi, lambda *f: solver.set_force(*f, patch=0),
+            lambda: solver.level_fields(0))
+
+
 def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: float,
                settings: CaseSettings | None = None, warm_state: dict | None = None,
                progress=None, threads: int = 1,
@@ -205,7 +218,8 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
         solver.set_state(warm_state)
     dgrid = disk_grid(rotor.hub_radius, rotor.radius, s.nr, s.npsi)
     disk = BladeDisk.build(rotor, dgrid)
-    transfer = DiskTransfer(grid, centers, R_hb, spins, dgrid.r_edges, s.npsi, chi=solver.chi)
+    rgrid, rchi, apply_force, rotor_fields = rotor_level(solver)
+    transfer = DiskTransfer(rgrid, centers, R_hb, spins, dgrid.r_edges, s.npsi, chi=rchi)
     tip_gap = vehicle.duct.inner_radius / rotor.radius - 1.0
 
     def bet_of(u_b):
@@ -246,10 +260,10 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
     converged = steady = False
     n_upd = 0
     for n_upd in range(1, s.max_updates + 1):
-        solver.set_force(*transfer.spread(-F_b))
+        apply_force(*transfer.spread(-F_b))
         solver.reset_loads()
         solver.advance(s.update_interval)
-        u_b = transfer.sample(solver, offset=s.inflow_offset)
+        u_b = transfer.sample(rotor_fields(), offset=s.inflow_offset)
         bet = bet_of(u_b)
         speed_now = np.linalg.norm(u_b, axis=-1)
         res = rmsd(speed_now, speed_old) if speed_old is not None else np.full(nfan, np.nan)

@@ -45,7 +45,7 @@ import scipy.sparse as sp
 from ..errors import ConfigError
 from . import kernels
 from .grid import NG, Grid
-from .solver import FlowSolver, predict_level
+from .solver import FlowSolver, applied_loads, predict_level
 from .walls import (
     blocked_faces,
     fill_wall_ghosts,
@@ -348,21 +348,46 @@ class RefinedFlowSolver(FlowSolver):
             couple(fine_ids.ravel(), c_ids.ravel(), G.ravel())
 
     # ------------------------------------------------------------------ inputs
-    def set_force(self, fu, fv, fw) -> None:
-        """Force densities on the coarse faces, as FlowSolver's; inside a patch each coarse
-        face's density is carried to the fine faces of its control volume (piecewise
-        constant, :meth:`_Level.prolong_force`), so the force and its moment are the coarse
-        ones (the fine faces of a control volume lie symmetric about its coarse face). A
-        source on a patch's boundary face is an error."""
-        super().set_force(fu, fv, fw)
-        for lv in self.levels:
+    def set_force(self, fu, fv, fw, patch: int | None = None) -> None:
+        """Force densities ON THE FLUID [N/m^3]. ``patch`` None: on the coarse faces, as
+        FlowSolver's; inside a patch each coarse face's density is carried to the fine faces
+        of its control volume (piecewise constant, :meth:`_Level.prolong_force`), so the
+        force and its moment are the coarse ones (the fine faces of a control volume lie
+        symmetric about its coarse face). ``patch`` k: on patch k's fine faces (its grid's
+        interior face shapes; no force elsewhere), where a source inside a patch is resolved
+        and sees the fine walls (``coupling.case`` couples the rotors so). A source on a
+        patch's boundary faces is an error either way."""
+        if patch is None:
+            super().set_force(fu, fv, fw)
+            fine = [[np.ascontiguousarray(lv.prolong_force(c, self.f[c][lv.coarse_slices(c)]))
+                     for c in range(3)] for lv in self.levels]
+        else:
+            if not (isinstance(patch, int) and 0 <= patch < len(self.levels)):
+                raise ConfigError(f"RefinedFlowSolver.set_force: patch = {patch!r}, there are "
+                                  f"{len(self.levels)} patches")
+            g, lv = self.grid, self.levels[patch]
+            super().set_force(*(np.zeros(g.face_shape(c)) for c in range(3)))
+            fine = [[np.zeros(o.grid.face_shape(c)) for c in range(3)] for o in self.levels]
+            for c, f in enumerate((fu, fv, fw)):
+                a = np.asarray(f, dtype=float)
+                if a.shape != lv.grid.face_shape(c) or not np.all(np.isfinite(a)):
+                    raise ConfigError(f"set_force: patch {patch}'s {'uvw'[c]} has shape "
+                                      f"{a.shape} (expected {lv.grid.face_shape(c)}) or is "
+                                      "not finite")
+                fine[patch][c] = np.ascontiguousarray(a)
+            self._a_max, self._F_applied, self._M_applied = applied_loads(
+                fine[patch], lv.grid, self.rho)
+        for lv, f in zip(self.levels, fine, strict=True):
             for c in range(3):
-                sub = self.f[c][lv.coarse_slices(c)]
-                edge = np.take(sub, [0, -1], axis=c)
-                if np.any(edge != 0.0):
+                if np.any(np.take(f[c], [0, -1], axis=c) != 0.0):
                     raise ConfigError("RefinedFlowSolver.set_force: a source lies on a refined "
                                       "patch's boundary faces (grow the patch)")
-                lv.f[c] = np.ascontiguousarray(lv.prolong_force(c, sub))
+            lv.f = f
+
+    def level_fields(self, k: int = 0):
+        """Interior views (u, v, w) of patch ``k``'s fine level (not copies)."""
+        lv = self.levels[k]
+        return tuple(lv.grid.interior(a) for a in (lv.u, lv.v, lv.w))
 
     # ------------------------------------------------------------------ stepping
     def compute_dt(self) -> float:

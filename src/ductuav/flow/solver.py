@@ -79,6 +79,22 @@ class StepStats:
     loads: dict
 
 
+def applied_loads(f, grid, rho: float) -> tuple[float, np.ndarray, np.ndarray]:
+    """Of face force densities ``f`` (u, v, w; interior shapes of ``grid``): the largest
+    acceleration sum [m/s^2] (the time-step bound), the total force [N] and its moment about
+    the origin [N m] (r x F over the loaded faces only, the rotor sweep volumes)."""
+    dV = grid.dV
+    M = np.zeros(3)
+    for c in range(3):
+        idx = np.nonzero(f[c])
+        pts = np.stack([xa[i] for xa, i in zip(grid.coords(c), idx, strict=True)], -1)
+        F = np.zeros(pts.shape)
+        F[:, c] = f[c][idx] * dV
+        M += np.cross(pts, F).sum(axis=0)
+    return (sum(float(np.abs(a).max()) for a in f) / rho,
+            np.array([a.sum() * dV for a in f]), M)
+
+
 def predict_level(fields, out, f, chi, labels, links, opened, loads, grid, dt, rho, wall_model,
                   nu0) -> None:
     """Steps 2-4 on one grid: the momentum predictor of u, v, w (``fields`` (u, v, w, p, nu) ->
@@ -224,17 +240,8 @@ class FlowSolver:
             if not np.all(np.isfinite(a)):
                 raise ConfigError(f"set_force: component {'uvw'[c]} is not finite")
             self.f[c] = np.ascontiguousarray(a)
-        self._a_max = sum(float(np.abs(a).max()) for a in self.f) / self.rho
-        dV = self.grid.dV
-        self._F_applied = np.array([a.sum() * dV for a in self.f])
-        M = np.zeros(3)
-        for c in range(3):   # r x F over the loaded faces only (the rotor sweep volumes)
-            idx = np.nonzero(self.f[c])
-            pts = np.stack([xa[i] for xa, i in zip(self.grid.coords(c), idx, strict=True)], -1)
-            F = np.zeros(pts.shape)
-            F[:, c] = self.f[c][idx] * dV
-            M += np.cross(pts, F).sum(axis=0)
-        self._M_applied = M
+        self._a_max, self._F_applied, self._M_applied = applied_loads(self.f, self.grid,
+                                                                      self.rho)
 
     @property
     def applied_force(self) -> np.ndarray:
