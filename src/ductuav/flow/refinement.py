@@ -26,6 +26,11 @@ with one time step (the fine level's CFL):
     5. restriction: the coarse faces and cells inside the patch (and on its boundary) <- the
        means of the fine ones
 
+Sources: :meth:`RefinedFlowSolver.set_force` takes force densities on the coarse faces
+(carried to the fine faces of their control volumes) or on one patch's fine faces
+(``patch=k``; the coupled cases put the rotors there, sampling their inflow from the same
+level: ``coupling.case.rotor_level``).
+
 Loads: the momentum removed on the blocked faces of both levels (the coarse level has none
 inside the patch), as in :mod:`solver`. What is not done: the advective fluxes through the
 patch boundary are not refluxed (the momentum crossing it is the coarse level's outside and
