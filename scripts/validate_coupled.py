@@ -1,7 +1,7 @@
 """Coupled model vs the thesis (Halwick 2012, ch. 3.1 and 5.2-5.4) and the experiment.
 
     python scripts/validate_coupled.py [--grid coarse] [--tunnel] [--no-wall-ghosts]
-        [--patch-ratio 3] [--window 80] [--workers 2] [--out docs/validation_coupled.md]
+        [--patch-ratio 3] [--window 80] [--core] [--workers 2] [--out docs/validation_coupled.md]
 
 Runs the D1A at the thesis's conditions (0 deg AoA): hover at 6000 and 10,000 RPM; 6.1, 10.7
 and 18.3 m/s at 6000 and 8000 RPM; the NACA 4412 polar at 6.1 and 18.3 m/s; and the thesis's
@@ -64,6 +64,17 @@ def run(vehicle, rpm, V, settings, label, warm=None, threads=DEFAULT_THREADS):
     return res, state
 
 
+def polar_trends(rows, L6, yn) -> list[str]:
+    """The trend rows of the NACA 4412 and uniform-disk cases."""
+    Lu = [rows[("uniform", V)].lift for V in SPEEDS]
+    r41 = [rows[("4412", V)].lift / rows[("bet", 6000, V)].lift - 1 for V in (6.1, 18.3)]
+    return [
+        f"| NACA 4412 lift vs GOE 527 blend | +28 % (6.1), +45 % (18.3) | "
+        f"{r41[0]:+.0%}, {r41[1]:+.0%} | {yn(0.1 < r41[0] < 0.5 and 0.2 < r41[1] < 0.7)} |",
+        "| uniform 5.39 N disk: lift levels off or falls at top speed | yes | "
+        + " -> ".join(f"{x:.2f}" for x in Lu) + f" N | {yn(Lu[2] - Lu[1] < L6[2] - L6[1])} |"]
+
+
 def run_chain(chain, threads):
     """Solve one chain of cases, each from the last one's state: [(key, CaseResult)]."""
     v, warm, out = load_vehicle(), None, []
@@ -92,6 +103,8 @@ def main(argv=None):
     ap.add_argument("--window", type=int, default=20,
                     help="updates averaged and compared for convergence (CaseSettings.window; "
                          "an unsteady patched case wants whole periods of its lift)")
+    ap.add_argument("--core", action="store_true",
+                    help="hover and the BET edgewise rows only (no NACA 4412, no uniform disk)")
     ap.add_argument("--workers", type=int, default=1,
                     help="processes, one thread each (the independent case chains)")
     args = ap.parse_args(argv)
@@ -109,10 +122,11 @@ def main(argv=None):
               for rpm in (6000, 10000)]
     chains += [[(("bet", rpm, V), None, rpm, V, s, f"{rpm} RPM {V} m/s") for V in SPEEDS]
                for rpm in (6000, 8000)]
-    chains += [[(("4412", V), "naca4412_re70k", 6000, V, s, f"NACA 4412 6000 RPM {V} m/s")]
-               for V in (6.1, 18.3)]
-    chains += [[(("uniform", V), None, 6000, V, su, f"uniform 5.39 N {V} m/s")]
-               for V in SPEEDS]
+    if not args.core:
+        chains += [[(("4412", V), "naca4412_re70k", 6000, V, s, f"NACA 4412 6000 RPM {V} m/s")]
+                   for V in (6.1, 18.3)]
+        chains += [[(("uniform", V), None, 6000, V, su, f"uniform 5.39 N {V} m/s")]
+                   for V in SPEEDS]
     threads = DEFAULT_THREADS if args.workers == 1 else 1
     with ProcessPoolExecutor(max_workers=args.workers) as ex:
         rows = dict(kv for out in ex.map(run_chain, chains, [threads] * len(chains))
@@ -126,7 +140,8 @@ def main(argv=None):
         f"Produced by `python scripts/validate_coupled.py --grid {args.grid}"
         f"{' --tunnel' if args.tunnel else ''}{'' if args.wall_ghosts else ' --no-wall-ghosts'}"
         f"{f' --patch-ratio {s.patch_ratio}' if s.patch_ratio > 1 else ''}"
-        f"{f' --window {s.window}' if s.window != 20 else ''} --max-updates {s.max_updates}` "
+        f"{f' --window {s.window}' if s.window != 20 else ''} --max-updates {s.max_updates}"
+        f"{' --core' if args.core else ''}` "
         f"(h = {s.h * 1000:.0f} mm{patch}, {wall / 60:.1f} min on this machine, "
         f"{args.workers} process{'es' if args.workers > 1 else ''}). D1A vehicle file, "
         "polar `d1a_blended`, AoA 0, no tip loss (as the thesis's coupled runs). Edgewise "
@@ -166,8 +181,7 @@ def main(argv=None):
     T6 = [rows[("bet", 6000, V)].thrust.sum() for V in SPEEDS]
     aft = [bool(rows[("bet", 6000, V)].thrust[1] > rows[("bet", 6000, V)].thrust[0])
            for V in (10.7, 18.3)]
-    Lu = [rows[("uniform", V)].lift for V in SPEEDS]
-    r41 = [rows[("4412", V)].lift / rows[("bet", 6000, V)].lift - 1 for V in (6.1, 18.3)]
+    polar_rows = ("4412", 6.1) in rows
 
     def yn(x):
         return "yes" if x else "NO"
@@ -190,10 +204,10 @@ def main(argv=None):
         "| drag grows with RPM (8000 vs 6000) | yes, more at high speed | "
         + ", ".join(f"{a:.2f} vs {b:.2f}" for a, b in zip(D8, D6, strict=True))
         + f" N | {yn(all(a > b for a, b in zip(D8, D6, strict=True)))} |",
-        f"| NACA 4412 lift vs GOE 527 blend | +28 % (6.1), +45 % (18.3) | "
-        f"{r41[0]:+.0%}, {r41[1]:+.0%} | {yn(0.1 < r41[0] < 0.5 and 0.2 < r41[1] < 0.7)} |",
-        "| uniform 5.39 N disk: lift levels off or falls at top speed | yes | "
-        + " -> ".join(f"{x:.2f}" for x in Lu) + f" N | {yn(Lu[2] - Lu[1] < L6[2] - L6[1])} |",
+    ] + (polar_trends(rows, L6, yn) if polar_rows else [
+        "| NACA 4412 lift vs GOE 527 blend | +28 % (6.1), +45 % (18.3) | not run (--core) | - |",
+        "| uniform 5.39 N disk: lift levels off or falls at top speed | yes | not run (--core) "
+        "| - |"]) + [
         "",
         "Thesis coupled errors vs experiment at 6000 RPM: lift -4.2 % (hover), 9 % (10.7 m/s), "
         "~30 % low (18.3 m/s); drag 17 % (10.7) and 23 % (18.3). The wind-tunnel lift and drag "
