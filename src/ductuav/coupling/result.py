@@ -62,13 +62,19 @@ class CaseResult:
     def rotor_lift(self) -> float:
         return float(np.sum(lift_drag(self.fan_force_b.sum(0), self.aoa)[0]))
 
+    @property
+    def rotor_drag(self) -> float:
+        """The rotors' share of the drag [N] (their H-force, along the freestream)."""
+        return float(np.sum(lift_drag(self.fan_force_b.sum(0), self.aoa)[1]))
+
     def summary(self) -> dict:
         """The CLI's JSON keys."""
         names = list(self.fan_names)
         out = {"rpm_front": float(self.rpm[0]), "rpm_aft": float(self.rpm[-1]),
                "speed_m_s": self.speed, "aoa_deg": float(np.degrees(self.aoa)),
                "lift_N": self.lift, "drag_N": self.drag, "pitch_moment_Nm": self.pitch_moment,
-               "duct_share": self.duct_share, "converged": self.converged,
+               "duct_share": self.duct_share, "rotor_drag_N": self.rotor_drag,
+               "converged": self.converged,
                "n_updates": self.n_updates, "n_steps": self.n_steps, "wall_s": self.wall_s,
                "averaged_updates": self.averaged_updates,
                "lift_period_updates": self.lift_period_updates}
