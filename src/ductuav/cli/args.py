@@ -107,6 +107,13 @@ def flight_model(args, table=None):
                              rho=air_density(args), body_lateral=args.body_lateral)
 
 
+def add_patch_ratio_option(parser) -> None:
+    """``--patch-ratio N``: ``CaseSettings.patch_ratio``, a refined patch over the vehicle."""
+    parser.add_argument("--patch-ratio", type=int_in(1, 4), default=1,
+                        help="a patch of h / N cells over the vehicle (its lips and walls; "
+                             "docs/flow_walls.md items 12-13); 1, the default: none")
+
+
 def add_air_options(parser) -> None:
     """``--altitude-m`` (ISA troposphere) or ``--density-kg-m3``; default: the table's density
     (the table's loads scale with rho)."""

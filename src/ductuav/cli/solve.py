@@ -10,7 +10,7 @@ import os
 import sys
 
 from ..io import dumps_json
-from .args import add_operating_point_options, int_in, lazy_choice
+from .args import add_operating_point_options, add_patch_ratio_option, int_in, lazy_choice
 
 
 def _wall_models() -> tuple[str, ...]:
@@ -82,9 +82,7 @@ def add_solve_parser(sub) -> None:
                     help="slip-wall ghosts in the advection stencils (the default: the "
                          "near-wall flow does not stagnate on the staircase's steps; "
                          "docs/flow_walls.md item 8); --no-wall-ghosts for the plain staircase")
-    sp.add_argument("--patch-ratio", type=int_in(1, 4), default=1,
-                    help="a patch of h / N cells over the vehicle (its lips and walls; "
-                         "docs/flow_walls.md item 12); 1, the default: none")
+    add_patch_ratio_option(sp)
     ncpu = os.cpu_count() or 1
     sp.add_argument("--threads", type=int_in(1, ncpu),
                     help=f"flow-solver threads, 1-{ncpu} (default: min(2, {ncpu})); the "

@@ -9,7 +9,7 @@ import argparse
 import json
 
 from ..io import check_out_dir, check_out_file, result_folder
-from .args import EXIT_FAILED, finite_float, int_in
+from .args import EXIT_FAILED, add_patch_ratio_option, finite_float, int_in
 
 
 def cmd_build(args, *, case_fn=None, settings=None) -> int:
@@ -166,9 +166,7 @@ def add_tables_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--reference-rpm", type=finite_float(100.0, 1e5),
                     help="front-fan RPM at which the grid is solved (default: the spec's)")
     sp.add_argument("--h", type=finite_float(1e-4, 1.0), help="flow grid spacing [m]")
-    sp.add_argument("--patch-ratio", type=int_in(1, 4), default=1,
-                    help="a patch of h / N cells over the vehicle (its lips and walls; "
-                         "docs/flow_walls.md item 12); 1, the default: none")
+    add_patch_ratio_option(sp)
     sp.add_argument("--quiet", action="store_true", help="no progress line")
     sp.set_defaults(func=cmd_build)
 

@@ -292,10 +292,11 @@ def solve_case(vehicle, rpm_front: float, rpm_aft: float, speed: float, aoa: flo
             if steady or agree:
                 converged = True
                 break
+    # the updates after the wash-out (the last half when the run ended before it), >= window
     washed = int(np.sum(np.asarray(hist["time"]) - t_start >= min_time))
-    available = max(washed if washed >= s.window else n_upd // 2, s.window)
-    span, period = (s.window, None) if steady else averaging_span(
-        np.asarray(hist["lift"]), s.window, min(available, n_upd))
+    available = min(n_upd, max(washed if washed >= s.window else n_upd // 2, s.window))
+    span, period = ((s.window, None) if steady
+                    else averaging_span(np.asarray(hist["lift"]), s.window, available))
     window = snaps[-span:]
     avg = {k: np.mean([w[k] for w in window], axis=0) for k in window[0]}
     result = CaseResult(

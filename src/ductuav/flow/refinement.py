@@ -21,7 +21,7 @@ with one time step (the fine level's CFL):
        is solved by conjugate gradients preconditioned with algebraic multigrid (pyamg,
        classical Ruge-Stueben, set up once: on the D1A's 30 + 10 mm composite it takes half
        the time of smoothed aggregation per solve, 33 against 68 ms, 2 against 3 iterations
-       from the last step's answer; ``benchmarks/refined_bench.py``).
+       from the last step's answer; ``benchmarks/refinement_bench.py``).
     4. u -= dt/rho grad(phi) on both levels, p += phi
     5. restriction: the coarse faces and cells inside the patch (and on its boundary) <- the
        means of the fine ones
